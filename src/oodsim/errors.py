@@ -1,0 +1,10 @@
+"""User-facing errors: one clear line, exit code 2, no traceback."""
+
+
+class UserError(Exception):
+    """Bad input from a user (argument, scenario, chart or rule file).
+
+    The message names the file/argument, the line or field, and what was expected.
+    """
+
+    exit_code = 2
