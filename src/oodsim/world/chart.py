@@ -1,0 +1,309 @@
+"""Charts: GeoJSON lakes and seas loaded into the local plane (x yards east, y yards north).
+
+A chart is a GeoJSON FeatureCollection whose top-level ``properties`` give ``name`` and
+``origin`` {lat, lon, alt_m}.  Each feature has ``properties.kind``: ``shore`` (Polygon, the outer
+water boundary; holes are islands), ``island`` (Polygon), ``zone`` (Polygon, with ``name`` and
+optional ``center_xy_yd`` / ``water``) or ``beacon`` (Point, with ``name``).  Coordinates are
+lon/lat (RFC 7946); an optional ``properties.xy_yd`` holds the same geometry in local yards and,
+when present, is used after checking it agrees with lon/lat.  See docs/chart.md.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import cached_property
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..errors import UserError
+from ..units import m_to_yd, yd_to_m
+
+# WGS-84 ellipsoid (NIMA TR8350.2)
+WGS84_A = 6378137.0
+WGS84_E2 = 6.69437999014e-3
+XY_TOLERANCE_YD = 5.0  # allowed disagreement between xy_yd and lon/lat
+KINDS = ("shore", "island", "zone", "beacon")
+
+
+def _radii(lat0_deg):
+    """Meridian radius M and prime-vertical radius N (m) at latitude lat0 (WGS-84)."""
+    s2 = np.sin(np.radians(lat0_deg)) ** 2
+    w = np.sqrt(1.0 - WGS84_E2 * s2)
+    return WGS84_A * (1.0 - WGS84_E2) / w**3, WGS84_A / w
+
+
+def lonlat_to_local(lon, lat, origin):
+    """Local tangent plane: x = N cos(lat0) dlon, y = M dlat (yards; error < 5 m within 10 km)."""
+    lat0, lon0 = origin[0], origin[1]
+    m, n = _radii(lat0)
+    x = m_to_yd(np.radians(np.asarray(lon, float) - lon0) * n * np.cos(np.radians(lat0)))
+    y = m_to_yd(np.radians(np.asarray(lat, float) - lat0) * m)
+    return x, y
+
+
+def local_to_lonlat(x, y, origin):
+    """Inverse of :func:`lonlat_to_local`: yards east/north about origin to (lon, lat) degrees."""
+    lat0, lon0 = origin[0], origin[1]
+    m, n = _radii(lat0)
+    lon = lon0 + np.degrees(yd_to_m(np.asarray(x, float)) / (n * np.cos(np.radians(lat0))))
+    lat = lat0 + np.degrees(yd_to_m(np.asarray(y, float)) / m)
+    return lon, lat
+
+
+def points_in_polygon(x, y, poly):
+    """Even-odd crossing test, vectorised over points (x, y) for one polygon (K, 2) -> bool."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    shape = np.broadcast(x, y).shape
+    px, py = np.broadcast_to(x, shape).ravel()[:, None], np.broadcast_to(y, shape).ravel()[:, None]
+    ax, ay = poly[:, 0][None, :], poly[:, 1][None, :]
+    bx, by = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+    straddle = (ay > py) != (by > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = ax + (py - ay) * (bx - ax) / (by - ay)
+    inside = np.count_nonzero(straddle & (px < xc), axis=1) % 2 == 1
+    return inside.reshape(shape)
+
+
+def ring_segments(ring):
+    """Closed ring (K, 2) -> its K edges as rows x1, y1, x2, y2."""
+    return np.hstack([ring, np.roll(ring, -1, axis=0)])
+
+
+@dataclass
+class Chart:
+    """A chart in local yards; polygons are open rings (K, 2), no repeated closing vertex."""
+
+    name: str
+    origin: tuple  # (lat deg, lon deg, alt_m)
+    shore: np.ndarray
+    islands: list
+    zones: dict
+    zone_centers: dict
+    beacons: dict
+    zone_water: dict = field(default_factory=dict)  # zone name -> "open" | "restricted"
+    source: str = ""
+
+    @cached_property
+    def rings(self):
+        """All land-water boundaries: the shore first, then each island."""
+        return [self.shore, *self.islands]
+
+    @cached_property
+    def segments(self):
+        """(M, 4) array of every land-water edge x1, y1, x2, y2."""
+        return np.vstack([ring_segments(r) for r in self.rings])
+
+    @cached_property
+    def vertices(self):
+        """(V, 2) every boundary vertex; vertex k starts segment k."""
+        return np.vstack(self.rings)
+
+    @cached_property
+    def vertex_segments(self):
+        """(V, 2) indices of the two segments meeting at each vertex (previous, next)."""
+        out, start = [], 0
+        for r in self.rings:
+            k = np.arange(len(r)) + start
+            out.append(np.stack([np.roll(k, 1), k], axis=1))
+            start += len(r)
+        return np.vstack(out)
+
+    @cached_property
+    def bounds(self):
+        """(xmin, ymin, xmax, ymax) of the shore, yards."""
+        return (*self.shore.min(axis=0).tolist(), *self.shore.max(axis=0).tolist())
+
+    @cached_property
+    def segment_tree(self):
+        """cKDTree over segment midpoints (query radius + max_half_segment bounds the set)."""
+        s = self.segments
+        return cKDTree(np.column_stack([(s[:, 0] + s[:, 2]) / 2, (s[:, 1] + s[:, 3]) / 2]))
+
+    @cached_property
+    def max_half_segment(self):
+        """Half the longest segment, yards: pad for midpoint-tree radius queries."""
+        s = self.segments
+        return float(np.hypot(s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]).max() / 2)
+
+    @cached_property
+    def vertex_tree(self):
+        """cKDTree over boundary vertices."""
+        return cKDTree(self.vertices)
+
+    @cached_property
+    def zone_names(self):
+        """Zone names in file order."""
+        return list(self.zones)
+
+    def is_water(self, x, y):
+        """True where (x, y) is inside the shore and outside every island (vectorised)."""
+        wet = points_in_polygon(x, y, self.shore)
+        for isl in self.islands:
+            wet &= ~points_in_polygon(x, y, isl)
+        return wet
+
+    def zone_index(self, x, y):
+        """Index into zone_names of the first zone containing each point, -1 outside all."""
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        idx = np.full(x.shape, -1, dtype=int)
+        for k, poly in enumerate(self.zones.values()):
+            hit = (idx < 0) & points_in_polygon(x, y, poly)
+            idx[hit] = k
+        return idx
+
+    def zone_of(self, x, y):
+        """Zone name of each point ('' outside every zone)."""
+        names = np.array([*self.zone_names, ""], dtype=object)
+        return names[self.zone_index(x, y)]
+
+
+# ---------------------------------------------------------------- loading
+
+
+def builtin_charts():
+    """Names of the charts shipped with oodsim."""
+    d = resources.files("oodsim.world") / "charts"
+    return sorted(p.name[: -len(".geojson")] for p in d.iterdir() if p.name.endswith(".geojson"))
+
+
+def _resolve(name_or_path):
+    """Built-in chart name -> packaged file; anything else is a path."""
+    s = str(name_or_path)
+    if isinstance(name_or_path, Path) or "/" in s or "\\" in s or s.endswith((".json", ".geojson")):
+        return Path(s)
+    if s in builtin_charts():
+        return Path(str(resources.files("oodsim.world") / "charts" / f"{s}.geojson"))
+    raise UserError(f"chart {s!r}: not a built-in chart (expected one of {', '.join(builtin_charts())} "
+                    "or a path to a .geojson file)")
+
+
+def load_chart(name_or_path) -> Chart:
+    """Load a built-in chart by name (e.g. 'roys_lake') or a GeoJSON file by path."""
+    path = _resolve(name_or_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path}: cannot read chart ({exc.__class__.__name__}: {exc})") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UserError(f"{path}: line {exc.lineno}: invalid JSON ({exc.msg})") from None
+    return _parse(doc, str(path))
+
+
+def _parse(doc, src):
+    """Validate a GeoJSON document and build the Chart; every failure is one UserError line."""
+    if not isinstance(doc, dict) or doc.get("type") != "FeatureCollection":
+        raise UserError(f"{src}: expected a GeoJSON FeatureCollection at top level")
+    props = doc.get("properties") or {}
+    origin = props.get("origin")
+    if not isinstance(origin, dict) or not all(isinstance(origin.get(k), (int, float)) for k in ("lat", "lon")):
+        raise UserError(f"{src}: properties.origin: expected {{\"lat\": deg, \"lon\": deg, \"alt_m\": m}}")
+    if not (-90 < origin["lat"] < 90 and -180 <= origin["lon"] <= 180):
+        raise UserError(f"{src}: properties.origin: lat/lon out of range")
+    org = (float(origin["lat"]), float(origin["lon"]), float(origin.get("alt_m", 0.0)))
+    feats = doc.get("features")
+    if not isinstance(feats, list):
+        raise UserError(f"{src}: features: expected a list of GeoJSON features")
+    shore, islands, zones, centers, water, beacons = None, [], {}, {}, {}, {}
+    for i, f in enumerate(feats):
+        fp = (f or {}).get("properties") or {}
+        kind, fname = fp.get("kind"), fp.get("name")
+        where = f"{src}: feature {i}" + (f" ({kind} {fname!r})" if fname else f" ({kind})" if kind else "")
+        if kind not in KINDS:
+            raise UserError(f"{where}: properties.kind = {kind!r}, expected one of {', '.join(KINDS)}")
+        geom = f.get("geometry") or {}
+        gtype = "Point" if kind == "beacon" else "Polygon"
+        if geom.get("type") != gtype:
+            raise UserError(f"{where}: geometry.type = {geom.get('type')!r}, expected {gtype}")
+        if kind in ("zone", "beacon") and not isinstance(fname, str):
+            raise UserError(f"{where}: properties.name: expected a string")
+        if kind == "beacon":
+            beacons[fname] = tuple(_point(geom.get("coordinates"), fp.get("xy_yd"), org, where))
+            continue
+        rings = _polygon(geom.get("coordinates"), fp.get("xy_yd"), org, where)
+        if kind == "shore":
+            if shore is not None:
+                raise UserError(f"{where}: a second shore feature, expected exactly one")
+            shore, holes = rings[0], rings[1:]
+            islands.extend(holes)
+        elif kind == "island":
+            islands.extend(rings[:1])
+        else:
+            zones[fname] = rings[0]
+            c = fp.get("center_xy_yd")
+            if c is None:
+                c = rings[0].mean(axis=0)
+            elif not (isinstance(c, list) and len(c) == 2 and all(isinstance(v, (int, float)) for v in c)):
+                raise UserError(f"{where}: properties.center_xy_yd: expected [x, y] in yards")
+            centers[fname] = (float(c[0]), float(c[1]))
+            water[fname] = str(fp.get("water", "open"))
+    if shore is None:
+        raise UserError(f"{src}: no feature with properties.kind = 'shore' (expected exactly one)")
+    return Chart(name=str(props.get("name") or Path(src).stem), origin=org, shore=shore, islands=islands,
+                 zones=zones, zone_centers=centers, beacons=beacons, zone_water=water, source=src)
+
+
+def _ring(coords, where, label):
+    """One ring of [lon, lat] or [x, y] pairs -> (K, 2) open ring, K >= 3."""
+    try:
+        a = np.asarray(coords, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.ndim != 2 or a.shape[1] < 2 or not np.isfinite(a).all():
+        raise UserError(f"{where}: {label}: expected a list of [x, y] number pairs")
+    a = a[:, :2]
+    if len(a) > 1 and np.array_equal(a[0], a[-1]):
+        a = a[:-1]
+    if len(np.unique(a, axis=0)) < 3:
+        raise UserError(f"{where}: {label}: polygon has {len(a)} distinct points, expected at least 3")
+    return a
+
+
+def _polygon(coords, xy, org, where):
+    """Polygon coordinates (and optional xy_yd) -> list of rings in local yards."""
+    if not isinstance(coords, list) or not coords:
+        raise UserError(f"{where}: geometry.coordinates: expected a list of rings")
+    out = []
+    for k, c in enumerate(coords):
+        ll = _ring(c, where, f"geometry.coordinates[{k}]")
+        gx, gy = lonlat_to_local(ll[:, 0], ll[:, 1], org)
+        ring = np.column_stack([gx, gy])
+        if xy is not None:
+            if not isinstance(xy, list) or len(xy) != len(coords):
+                raise UserError(f"{where}: properties.xy_yd: expected {len(coords)} ring(s) like geometry")
+            local = _ring(xy[k], where, f"properties.xy_yd[{k}]")
+            _agree(local, ring, where, f"properties.xy_yd[{k}]")
+            ring = local
+        out.append(ring)
+    return out
+
+
+def _point(coords, xy, org, where):
+    """Point coordinates (and optional xy_yd) -> (x, y) yards."""
+    if not (isinstance(coords, list) and len(coords) >= 2 and all(isinstance(v, (int, float)) for v in coords[:2])):
+        raise UserError(f"{where}: geometry.coordinates: expected [lon, lat]")
+    gx, gy = lonlat_to_local(coords[0], coords[1], org)
+    p = np.array([float(gx), float(gy)])
+    if xy is not None:
+        if not (isinstance(xy, list) and len(xy) == 2 and all(isinstance(v, (int, float)) for v in xy)):
+            raise UserError(f"{where}: properties.xy_yd: expected [x, y] in yards")
+        local = np.asarray(xy, float)
+        _agree(local[None, :], p[None, :], where, "properties.xy_yd")
+        p = local
+    return float(p[0]), float(p[1])
+
+
+def _agree(local, geo, where, label):
+    """xy_yd and lon/lat must describe the same place (within XY_TOLERANCE_YD)."""
+    if local.shape != geo.shape:
+        raise UserError(f"{where}: {label}: {len(local)} points but geometry has {len(geo)}")
+    err = float(np.hypot(*(local - geo).T).max())
+    if err > XY_TOLERANCE_YD:
+        raise UserError(f"{where}: {label}: differs from geometry lon/lat by {err:.0f} yd "
+                        f"(expected within {XY_TOLERANCE_YD:.0f} yd; edit both or drop xy_yd)")
