@@ -1,0 +1,133 @@
+"""Shore hazards per ship: the seed's forward-of-beam/DR-line check and robust ray-casts.
+
+Candidate (ship, segment) pairs come from the chart's segment-midpoint cKDTree, so the cost is
+bounded by the look-ahead, not N x M.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..units import bearing_to, heading_vector, norm360, relative_bearing
+from .geometry import group_argmin, point_segment, ray_segment, segments_cross
+
+DR_LENGTH_YD = 1000.0  # the seed's dead-reckoning line; pass more for big ships
+LOOKAHEAD_YD = 6000.0  # ray-cast and nearest-point search radius, about 3 nmi
+BEAM_CUTOFF_DEG = 80.0  # the seed drops shore points from 080 to 280 relative
+RAYS_REL_DEG = (30.0, 330.0, 60.0, 300.0, 90.0, 270.0)
+
+
+@dataclass
+class ShoreTable:
+    """Shore picture per ship (arrays of length N; ray_range_yd is (N, K)). Yards, degrees."""
+
+    in_water: np.ndarray  # ship's reference point is in water
+    ahead_range_yd: np.ndarray  # along the heading to the first shore crossing; inf beyond look-ahead
+    ray_rel_deg: np.ndarray  # (K,) relative angles of the side rays, [0, 360)
+    ray_range_yd: np.ndarray  # (N, K) range along each side ray; inf beyond look-ahead
+    nearest_yd: np.ndarray  # nearest shore in any direction; inf beyond look-ahead
+    nearest_rel_bearing: np.ndarray  # relative bearing of that point; nan when none
+    nearest_x: np.ndarray
+    nearest_y: np.ndarray
+    point_index: np.ndarray  # seed: nearest boundary vertex forward of the beam (index into chart.vertices); -1 none
+    point_x: np.ndarray
+    point_y: np.ndarray
+    point_range_yd: np.ndarray
+    point_rel_bearing: np.ndarray
+    seg_a: np.ndarray  # the two segments meeting at that vertex (index into chart.segments); -1 none
+    seg_b: np.ndarray
+    dr_range_yd: np.ndarray  # seed: range to where the DR line meets seg_a/seg_b; inf if it does not
+    dr_length_yd: float
+    lookahead_yd: float
+
+    def ray(self, rel_deg):
+        """Range column of the side ray at relative angle rel_deg (0 gives ahead_range_yd)."""
+        r = norm360(rel_deg)
+        if r == 0.0:
+            return self.ahead_range_yd
+        k = np.flatnonzero(np.isclose(self.ray_rel_deg, r))
+        if not len(k):
+            raise KeyError(f"no ray at {rel_deg} deg relative (have {self.ray_rel_deg.tolist()})")
+        return self.ray_range_yd[:, k[0]]
+
+
+def shore_ahead(x, y, heading, chart, dr_length_yd=DR_LENGTH_YD, lookahead_yd=LOOKAHEAD_YD,
+                rays_rel_deg=RAYS_REL_DEG, beam_cutoff_deg=BEAM_CUTOFF_DEG) -> ShoreTable:
+    """Shore hazards for N ships at (x, y) yd, heading deg true, on chart."""
+    x, y, heading = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x, y, heading))
+    n = len(x)
+    rays = norm360(np.asarray(rays_rel_deg, dtype=float).reshape(-1))
+    seg = chart.segments
+    ships = cKDTree(np.column_stack([x, y]))
+    reach = max(lookahead_yd, dr_length_yd)
+    pr = ships.sparse_distance_matrix(chart.segment_tree, reach + chart.max_half_segment, output_type="ndarray")
+    si, sj = pr["i"].astype(np.intp), pr["j"].astype(np.intp)
+    px, py, s = x[si], y[si], seg[sj]
+
+    # ray-casts: ahead plus side rays, (P, 1 + K) distances reduced per ship with a minimum
+    ang = np.concatenate([[0.0], rays])
+    hx, hy = heading_vector(heading[si][:, None] + ang[None, :])
+    t = ray_segment(px[:, None], py[:, None], hx, hy, s[:, None, :], tmax=lookahead_yd)
+    cast = np.full((n, len(ang)), np.inf)
+    np.minimum.at(cast, si, t)
+
+    # nearest shore point in any direction (within the look-ahead)
+    d, qx, qy = point_segment(px, py, s)
+    close = d <= lookahead_yd
+    k = group_argmin(si[close], d[close], n)
+    near, nx, ny = _take(d[close], k, np.inf), _take(qx[close], k, np.nan), _take(qy[close], k, np.nan)
+    nrb = np.where(k >= 0, relative_bearing(bearing_to(nx - x, ny - y), heading), np.nan)
+
+    seed = _seed_check(x, y, heading, chart, ships, dr_length_yd, lookahead_yd, beam_cutoff_deg)
+    return ShoreTable(
+        in_water=chart.is_water(x, y), ahead_range_yd=cast[:, 0], ray_rel_deg=rays, ray_range_yd=cast[:, 1:],
+        nearest_yd=near, nearest_rel_bearing=nrb, nearest_x=nx, nearest_y=ny, **seed,
+        dr_length_yd=float(dr_length_yd), lookahead_yd=float(lookahead_yd),
+    )
+
+
+def _seed_check(x, y, heading, chart, ships, dr_length_yd, lookahead_yd, beam_cutoff_deg):
+    """Seed method: nearest vertex forward of the beam, its two segments, their crossing with the DR line."""
+    n = len(x)
+    pv = ships.sparse_distance_matrix(chart.vertex_tree, lookahead_yd, output_type="ndarray")
+    vi, vj, vd = pv["i"].astype(np.intp), pv["j"].astype(np.intp), pv["v"]
+    vx, vy = chart.vertices[vj, 0], chart.vertices[vj, 1]
+    rb = relative_bearing(bearing_to(vx - x[vi], vy - y[vi]), heading[vi])
+    fwd = (rb < beam_cutoff_deg) | (rb > 360.0 - beam_cutoff_deg)
+    k = group_argmin(vi[fwd], vd[fwd], n)
+    has = k >= 0
+    v = _take(vj[fwd], k, -1)
+    segs = np.where(has[:, None], chart.vertex_segments[np.maximum(v, 0)], -1)
+    hx, hy = heading_vector(heading)
+    dr = np.stack([ray_segment(x, y, hx, hy, chart.segments[np.maximum(segs[:, c], 0)], tmax=dr_length_yd)
+                   for c in (0, 1)], axis=1)
+    return dict(
+        point_index=v, point_x=_take(vx[fwd], k, np.nan), point_y=_take(vy[fwd], k, np.nan),
+        point_range_yd=_take(vd[fwd], k, np.inf), point_rel_bearing=_take(rb[fwd], k, np.nan),
+        seg_a=segs[:, 0], seg_b=segs[:, 1], dr_range_yd=np.where(has, dr.min(axis=1), np.inf),
+    )
+
+
+def _take(a, k, fill):
+    """a[k] where k >= 0, else fill (k from group_argmin; a may be empty)."""
+    if len(a) == 0:
+        return np.full(k.shape, fill, dtype=np.result_type(a, np.asarray(fill)))
+    return np.where(k >= 0, a[np.maximum(k, 0)], fill)
+
+
+def crosses_shore(x0, y0, x1, y1, chart):
+    """True where the straight track (x0, y0) -> (x1, y1) meets any shore segment (vectorised)."""
+    x0, y0, x1, y1 = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x0, y0, x1, y1))
+    mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+    half = np.hypot(x1 - x0, y1 - y0) / 2
+    ships = cKDTree(np.column_stack([mx, my]))
+    pr = ships.sparse_distance_matrix(chart.segment_tree, float(half.max(initial=0)) + chart.max_half_segment,
+                                      output_type="ndarray")
+    si, sj = pr["i"].astype(np.intp), pr["j"].astype(np.intp)
+    hit = segments_cross(np.column_stack([x0[si], y0[si]]), np.column_stack([x1[si], y1[si]]), chart.segments[sj])
+    out = np.zeros(len(x0), bool)
+    out[si[hit]] = True
+    return out
