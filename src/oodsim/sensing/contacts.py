@@ -76,13 +76,13 @@ def _pair_table(x, y, heading, speed_kts, own, other):
     rv2 = rvx * rvx + rvy * rvy
     moving = rv2 > EPS
     # t_cpa = -(r . v)/|v|^2, cpa = |r + v t_cpa|  (relative-motion plot)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         tcpa = np.where(moving, -(dx * rvx + dy * rvy) / rv2, 0.0)
         rrate = np.where(rng > 0, (dx * rvx + dy * rvy) / rng, 0.0)
     cpa = np.hypot(dx + rvx * tcpa, dy + rvy * tcpa)
     # seed intercept: p_own + t1 h_own = p_other + t2 h_other; valid only ahead of both (t1, t2 > 0)
     den = cross(hox, hoy, htx, hty)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t1 = cross(dx, dy, htx, hty) / den
         t2 = cross(dx, dy, hox, hoy) / den
     ok = (np.abs(den) > 1e-9) & (t1 > 0) & (t2 > 0)

@@ -20,7 +20,7 @@ def ray_segment(px, py, hx, hy, seg, tmax=np.inf):
     ax, ay, ex, ey = seg[..., 0], seg[..., 1], seg[..., 2] - seg[..., 0], seg[..., 3] - seg[..., 1]
     den = cross(hx, hy, ex, ey)
     wx, wy = ax - px, ay - py
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = cross(wx, wy, ex, ey) / den
         u = cross(wx, wy, hx, hy) / den
     hit = (np.abs(den) > EPS) & (t >= 0) & (t <= tmax) & (u >= 0) & (u <= 1)
@@ -54,7 +54,7 @@ def point_segment(px, py, seg):
     """Distance and closest point (d, qx, qy) from p to segment seg (.., 4)."""
     ax, ay, ex, ey = seg[..., 0], seg[..., 1], seg[..., 2] - seg[..., 0], seg[..., 3] - seg[..., 1]
     ll = ex * ex + ey * ey
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = np.where(ll > 0, ((px - ax) * ex + (py - ay) * ey) / ll, 0.0)
     t = np.clip(t, 0.0, 1.0)
     qx, qy = ax + t * ex, ay + t * ey
