@@ -16,6 +16,7 @@ from .errors import UserError
 # module paths (relative to oodsim) whose register() adds a sub-command; order = help order
 COMMANDS = [
     "trials.command",
+    "dis.command",
 ]
 
 
