@@ -93,7 +93,7 @@ def _normals(poly):
 
 
 def inside_convex(px, py, poly):
-    """True where point p is strictly inside convex polygon poly (.., K, 2) of either orientation."""
+    """True where point p (..) is strictly inside convex polygon poly (.., K, 2) of either orientation."""
     e = np.roll(poly, -1, axis=-2) - poly
     c = cross(e[..., 0], e[..., 1], px[..., None] - poly[..., 0], py[..., None] - poly[..., 1])
     return np.all(c > 0, axis=-1) | np.all(c < 0, axis=-1)

@@ -71,7 +71,8 @@ def hull_aground(x, y, heading, length, beam, chart, shape="pointed"):
     if len(si):
         p, q, seg = poly[si], np.roll(poly[si], -1, axis=1), chart.segments[sj][:, None, :]
         crossing = segments_cross(p, q, seg).any(axis=1)
-        ends = inside_convex(seg[:, :, 0], seg[:, :, 1], poly[si]) | inside_convex(seg[:, :, 2], seg[:, :, 3], poly[si])
-        bad = crossing | ends[:, 0]
+        s0 = chart.segments[sj]
+        ends = inside_convex(s0[:, 0], s0[:, 1], poly[si]) | inside_convex(s0[:, 2], s0[:, 3], poly[si])
+        bad = crossing | ends
         out[si[bad]] = True
     return out
