@@ -142,7 +142,7 @@ def test_twenty_percent_loss_keeps_track_within_bound():
                 worst[name] = max(worst[name], units.yd_to_m(np.hypot(s.x[i] - truth[0], s.y[i] - truth[1])))
         lost = pub.stats["lost_on_purpose"] / pub.stats["entity_state"]
         assert 0.15 < lost < 0.25
-        assert worst["CG-52"] < 30.0, worst  # 21 m with this seed: two PDUs lost in a row at a rudder reversal
+        assert worst["CG-52"] < 30.0, worst  # worst seen with this seed: 21 m
         assert worst["CV-63"] < 1.0, worst
     finally:
         pub.close()
