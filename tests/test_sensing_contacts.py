@@ -7,8 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from oodsim.sensing.geometry import broad_phase
 from oodsim.sensing.contacts import contacts
 from oodsim.units import KNOT_IN_YDS
+
+
 
 coord = st.floats(-20000, 20000, allow_nan=False)
 ship = st.tuples(coord, coord, st.floats(0, 359.999), st.floats(0, 35))
@@ -58,6 +61,12 @@ def _arrays(ships):
 @settings(max_examples=150, deadline=None)
 @given(st.lists(ship, min_size=0, max_size=8), st.floats(100, 40000))
 def test_matches_brute_force(ships, max_range):
+    for dense in (True, False):
+        with broad_phase(dense):
+            _test_matches_brute_force(ships, max_range)
+
+
+def _test_matches_brute_force(ships, max_range):
     t = contacts(*_arrays(ships), max_range_yd=max_range)
     expect = {(i, j) for i in range(len(ships)) for j in range(len(ships))
               if i != j and math.dist(ships[i][:2], ships[j][:2]) <= max_range}

@@ -7,9 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from oodsim.sensing.geometry import broad_phase
 from oodsim.sensing.hulls import hull_aground, hull_outline, hull_overlaps
 from oodsim.units import m_to_yd
 from oodsim.world.chart import load_chart
+
 
 LAKE = load_chart("roys_lake")
 # length x waterline beam, yards: CG-47 173 x 16.8 m, CVN-68 333 x 40.8 m, AOE/AOR 201 x 32 m
@@ -42,6 +44,12 @@ ship = st.tuples(st.floats(-400, 400), st.floats(-400, 400), st.floats(0, 359.99
 @settings(max_examples=150, deadline=None)
 @given(st.lists(ship, min_size=0, max_size=7), st.sampled_from(["rect", "pointed"]))
 def test_overlaps_match_brute_force(ships, shape):
+    for dense in (True, False):
+        with broad_phase(dense):
+            _test_overlaps_match_brute_force(ships, shape)
+
+
+def _test_overlaps_match_brute_force(ships, shape):
     if not ships:
         assert hull_overlaps([], [], [], [], [], shape).shape == (0, 2)
         return
@@ -133,6 +141,12 @@ def test_carrier_transits_the_channel_without_grounding():
 @given(st.lists(st.tuples(st.floats(-8500, 8500), st.floats(-6500, 6500), st.floats(0, 359.99)), min_size=1,
                 max_size=6))
 def test_aground_matches_brute_force(pts):
+    for dense in (True, False):
+        with broad_phase(dense):
+            _test_aground_matches_brute_force(pts)
+
+
+def _test_aground_matches_brute_force(pts):
     x, y, h = (np.array(v) for v in zip(*pts))
     got = hull_aground(x, y, h, CV[0], CV[1], LAKE)
     polys = hull_outline(x, y, h, CV[0], CV[1]).tolist()

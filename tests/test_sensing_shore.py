@@ -7,8 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from oodsim.sensing.geometry import broad_phase
 from oodsim.sensing.shore import crosses_shore, shore_ahead
 from oodsim.world.chart import load_chart
+
+
 
 LAKE = load_chart("roys_lake")
 SEGS = LAKE.segments.tolist()
@@ -70,6 +73,12 @@ ships = st.lists(st.tuples(st.floats(-8500, 8500), st.floats(-6500, 6500), st.fl
 @settings(max_examples=60, deadline=None)
 @given(ships, st.floats(500, 9000))
 def test_rays_and_nearest_match_brute_force(pts, look):
+    for dense in (True, False):
+        with broad_phase(dense):
+            _test_rays_and_nearest_match_brute_force(pts, look)
+
+
+def _test_rays_and_nearest_match_brute_force(pts, look):
     x, y, h = (np.array(v) for v in zip(*pts))
     t = shore_ahead(x, y, h, LAKE, lookahead_yd=look)
     for i, (px, py, ph) in enumerate(pts):
@@ -86,6 +95,12 @@ def test_rays_and_nearest_match_brute_force(pts, look):
 @settings(max_examples=60, deadline=None)
 @given(ships, st.floats(200, 4000), st.floats(1000, 9000))
 def test_seed_dr_check_matches_the_checklist(pts, dr, look):
+    for dense in (True, False):
+        with broad_phase(dense):
+            _test_seed_dr_check_matches_the_checklist(pts, dr, look)
+
+
+def _test_seed_dr_check_matches_the_checklist(pts, dr, look):
     x, y, h = (np.array(v) for v in zip(*pts))
     t = shore_ahead(x, y, h, LAKE, dr_length_yd=dr, lookahead_yd=look)
     for i, (px, py, ph) in enumerate(pts):

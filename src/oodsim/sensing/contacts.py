@@ -1,6 +1,6 @@
 """Ship-to-ship contacts: bearings, range, target angle, CPA/TCPA and the seed's course-line intercept.
 
-One row per ordered pair (own, other) within max range, pairs found with a cKDTree (no all-pairs).
+One row per ordered pair (own, other) within max range; pairs from a cKDTree (direct for <= 64 ships).
 """
 
 from __future__ import annotations
@@ -8,10 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-from scipy.spatial import cKDTree
-
 from ..units import bearing_to, heading_vector, kts_to_yds, relative_bearing, yds_to_kts
-from .geometry import EPS, cross
+from .geometry import EPS, cross, pairs_within
 
 DEFAULT_MAX_RANGE_YD = 20_000.0  # about 10 nmi: the whole of roys_lake
 
@@ -45,17 +43,10 @@ class ContactTable:
         return self.select(self.own == i)
 
 
-def find_pairs(x, y, max_range_yd):
-    """Unordered pairs (i < j) within max_range_yd, from a cKDTree; shape (P, 2)."""
-    if len(x) < 2:
-        return np.empty((0, 2), dtype=np.intp)
-    return cKDTree(np.column_stack([x, y])).query_pairs(max_range_yd, output_type="ndarray").astype(np.intp)
-
-
 def contacts(x, y, heading, speed_kts, max_range_yd=DEFAULT_MAX_RANGE_YD) -> ContactTable:
     """Contacts between N ships (arrays of x, y yd, heading deg true, speed kt)."""
     x, y, heading, speed_kts = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x, y, heading, speed_kts))
-    pairs = find_pairs(x, y, max_range_yd)
+    pairs = pairs_within(x, y, max_range_yd)
     own = np.concatenate([pairs[:, 0], pairs[:, 1]])
     other = np.concatenate([pairs[:, 1], pairs[:, 0]])
     order = np.lexsort((other, own))

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+from functools import lru_cache
+
 import numpy as np
+from scipy.spatial import cKDTree
 
 EPS = 1e-12
 
@@ -19,11 +23,12 @@ def ray_segment(px, py, hx, hy, seg, tmax=np.inf):
     """
     ax, ay, ex, ey = seg[..., 0], seg[..., 1], seg[..., 2] - seg[..., 0], seg[..., 3] - seg[..., 1]
     den = cross(hx, hy, ex, ey)
+    ok = np.abs(den) > EPS
+    den = np.where(ok, den, 1.0)  # parallel: masked below; avoids errstate's per-call cost
     wx, wy = ax - px, ay - py
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        t = cross(wx, wy, ex, ey) / den
-        u = cross(wx, wy, hx, hy) / den
-    hit = (np.abs(den) > EPS) & (t >= 0) & (t <= tmax) & (u >= 0) & (u <= 1)
+    t = cross(wx, wy, ex, ey) / den
+    u = cross(wx, wy, hx, hy) / den
+    hit = ok & (t >= 0) & (t <= tmax) & (u >= 0) & (u <= 1)
     return np.where(hit, t, np.inf)
 
 
@@ -54,9 +59,7 @@ def point_segment(px, py, seg):
     """Distance and closest point (d, qx, qy) from p to segment seg (.., 4)."""
     ax, ay, ex, ey = seg[..., 0], seg[..., 1], seg[..., 2] - seg[..., 0], seg[..., 3] - seg[..., 1]
     ll = ex * ex + ey * ey
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        t = np.where(ll > 0, ((px - ax) * ex + (py - ay) * ey) / ll, 0.0)
-    t = np.clip(t, 0.0, 1.0)
+    t = np.clip(((px - ax) * ex + (py - ay) * ey) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
     qx, qy = ax + t * ex, ay + t * ey
     return np.hypot(px - qx, py - qy), qx, qy
 
@@ -97,3 +100,90 @@ def inside_convex(px, py, poly):
     e = np.roll(poly, -1, axis=-2) - poly
     c = cross(e[..., 0], e[..., 1], px[..., None] - poly[..., 0], py[..., None] - poly[..., 1])
     return np.all(c > 0, axis=-1) | np.all(c < 0, axis=-1)
+
+
+# ---------------------------------------------------------------- candidate pairs (broad phase)
+
+DENSE_PAIRS = 4096  # up to this many (ship, item) pairs, testing all of them beats building a tree
+DENSE_SHIPS = 64  # up to this many ships, ship-ship pairs are enumerated directly
+
+
+def pairs_within(x, y, radius):
+    """Unordered ship pairs (i < j) with centre distance <= radius, (P, 2); cKDTree above DENSE_SHIPS."""
+    n = len(x)
+    if n < 2:
+        return np.empty((0, 2), dtype=np.intp)
+    if n <= DENSE_SHIPS:
+        i, j = _triu(n)
+        keep = np.hypot(x[j] - x[i], y[j] - y[i]) <= radius
+        return np.column_stack([i[keep], j[keep]]).astype(np.intp)
+    pairs = cKDTree(np.column_stack([x, y])).query_pairs(radius, output_type="ndarray").astype(np.intp)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+@lru_cache(maxsize=64)
+def _triu(n):
+    """Indices i < j of n ships, cached."""
+    return np.triu_indices(n, 1)
+
+
+@lru_cache(maxsize=64)
+def _dense_index(n, m):
+    """All (i, j) pairs of n ships and m items, row-major; cached (read-only arrays)."""
+    i, j = np.repeat(np.arange(n), m), np.tile(np.arange(m), n)
+    i.flags.writeable = j.flags.writeable = False
+    return i, j
+
+
+class Candidates:
+    """(ship i, item j) pairs that may lie within radius: all N x M when small, else a cKDTree query.
+
+    Values computed per pair (inf where not relevant) are reduced per ship with min / argmin.
+    """
+
+    def __init__(self, x, y, n_items, item_tree, radius):
+        self.n, self.m = len(x), n_items
+        self.dense = self.n * self.m <= DENSE_PAIRS
+        if self.dense:
+            self.i, self.j = _dense_index(self.n, self.m)
+        else:
+            pr = cKDTree(np.column_stack([x, y])).sparse_distance_matrix(item_tree, radius, output_type="ndarray")
+            self.i, self.j = pr["i"].astype(np.intp), pr["j"].astype(np.intp)
+
+    def min(self, values):
+        """Per-ship minimum of per-pair values (P, ...) -> (N, ...); inf where a ship has no pair."""
+        if self.dense:
+            return values.reshape(self.n, self.m, *values.shape[1:]).min(axis=1, initial=np.inf)
+        out = np.full((self.n, *values.shape[1:]), np.inf)
+        np.minimum.at(out, self.i, values)
+        return out
+
+    def argmin(self, values):
+        """Per ship, the pair index of its smallest finite value; -1 when none is finite."""
+        if self.dense:
+            v = values.reshape(self.n, self.m)
+            col = v.argmin(axis=1) if self.m else np.zeros(self.n, np.intp)
+            k = np.arange(self.n) * self.m + col
+            ok = np.isfinite(v[np.arange(self.n), col]) if self.m else np.zeros(self.n, bool)
+            return np.where(ok, k, -1)
+        fin = np.isfinite(values)
+        k = group_argmin(self.i[fin], values[fin], self.n)
+        return np.where(k >= 0, np.flatnonzero(fin)[np.maximum(k, 0)] if fin.any() else -1, -1)
+
+    def any(self, flags):
+        """Per ship: does any of its pairs have flag set."""
+        out = np.zeros(self.n, bool)
+        out[self.i[flags]] = True
+        return out
+
+
+@contextmanager
+def broad_phase(dense):
+    """Force the all-pairs (dense=True) or the cKDTree candidate path, for tests and benchmarks."""
+    global DENSE_PAIRS, DENSE_SHIPS
+    old = DENSE_PAIRS, DENSE_SHIPS
+    DENSE_PAIRS, DENSE_SHIPS = (1 << 62, 1 << 62) if dense else (0, 0)
+    try:
+        yield
+    finally:
+        DENSE_PAIRS, DENSE_SHIPS = old

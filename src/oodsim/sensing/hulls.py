@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
-
 from ..units import heading_vector
-from .geometry import convex_overlap, inside_convex, segments_cross
+from .geometry import Candidates, convex_overlap, inside_convex, pairs_within, point_segment, segments_cross
 
 BOW_FRACTION = 0.2  # pointed bow: the entrance runs over the forward 20 % of the length
 
@@ -41,38 +39,43 @@ def _radius(length, beam):
 
 
 def hull_overlaps(x, y, heading, length, beam, shape="pointed"):
-    """(P, 2) pairs i < j whose hull outlines overlap: cKDTree broad phase, separating-axis narrow phase."""
-    poly = hull_outline(x, y, heading, length, beam, shape)
-    n = len(poly)
-    if n < 2:
-        return np.empty((0, 2), dtype=np.intp)
-    r = np.broadcast_to(_radius(length, beam), (n,))
-    centres = np.column_stack([np.broadcast_to(x, (n,)), np.broadcast_to(y, (n,))]).astype(float)
-    pairs = cKDTree(centres).query_pairs(2 * float(r.max()), output_type="ndarray").astype(np.intp)
-    if not len(pairs):
-        return pairs
+    """(P, 2) pairs i < j whose hull outlines overlap: circle/cKDTree broad phase, separating-axis narrow phase."""
+    x, y, heading, length, beam = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float))
+                                                         for v in (x, y, heading, length, beam)))
+    r = _radius(length, beam)
+    pairs = pairs_within(x, y, 2 * float(r.max(initial=0.0)))
     i, j = pairs[:, 0], pairs[:, 1]
-    near = np.hypot(*(centres[i] - centres[j]).T) < r[i] + r[j]
+    near = np.hypot(x[i] - x[j], y[i] - y[j]) < r[i] + r[j]
+    if not near.any():
+        return np.empty((0, 2), dtype=np.intp)
     i, j = i[near], j[near]
+    ships = np.union1d(i, j)
+    poly = np.zeros((len(x), 5 if shape == "pointed" else 4, 2))
+    poly[ships] = hull_outline(x[ships], y[ships], heading[ships], length[ships], beam[ships], shape)
     hit = convex_overlap(poly[i], poly[j])
-    out = np.column_stack([i[hit], j[hit]])
-    return out[np.lexsort((out[:, 1], out[:, 0]))]
+    return np.column_stack([i[hit], j[hit]])
 
 
 def hull_aground(x, y, heading, length, beam, chart, shape="pointed"):
-    """True per ship when a hull vertex is on land, a hull edge crosses the shore, or land lies inside the hull."""
-    poly = hull_outline(x, y, heading, length, beam, shape)
-    n, k = poly.shape[:2]
-    out = ~chart.is_water(poly[..., 0], poly[..., 1]).all(axis=1)
-    r = float(np.max(_radius(length, beam)))
-    ships = cKDTree(np.column_stack([np.broadcast_to(x, (n,)), np.broadcast_to(y, (n,))]))
-    pr = ships.sparse_distance_matrix(chart.segment_tree, r + chart.max_half_segment, output_type="ndarray")
-    si, sj = pr["i"].astype(np.intp), pr["j"].astype(np.intp)
-    if len(si):
-        p, q, seg = poly[si], np.roll(poly[si], -1, axis=1), chart.segments[sj][:, None, :]
-        crossing = segments_cross(p, q, seg).any(axis=1)
-        s0 = chart.segments[sj]
-        ends = inside_convex(s0[:, 0], s0[:, 1], poly[si]) | inside_convex(s0[:, 2], s0[:, 3], poly[si])
-        bad = crossing | ends
-        out[si[bad]] = True
+    """True per ship when a hull vertex is on land, a hull edge crosses the shore, or land lies inside the hull.
+
+    Only ships whose circumscribed circle reaches a shore segment get the polygon tests.
+    """
+    x, y, heading, length, beam = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float))
+                                                         for v in (x, y, heading, length, beam)))
+    r = _radius(length, beam)
+    out = ~chart.is_water(x, y)
+    c = Candidates(x, y, len(chart.segments), chart.segment_tree, float(r.max(initial=0.0)) + chart.max_half_segment)
+    seg = chart.segments[c.j]
+    close = point_segment(x[c.i], y[c.i], seg)[0] <= r[c.i]
+    if not close.any():
+        return out
+    si, seg = c.i[close], seg[close]
+    ships = np.unique(si)
+    poly = hull_outline(x[ships], y[ships], heading[ships], length[ships], beam[ships], shape)
+    out[ships] |= ~chart.is_water(poly[..., 0], poly[..., 1]).all(axis=1)
+    p = poly[np.searchsorted(ships, si)]
+    crossing = segments_cross(p, np.roll(p, -1, axis=1), seg[:, None, :]).any(axis=1)
+    ends = inside_convex(seg[:, 0], seg[:, 1], p) | inside_convex(seg[:, 2], seg[:, 3], p)
+    np.logical_or.at(out, si, crossing | ends)
     return out

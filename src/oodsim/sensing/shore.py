@@ -1,7 +1,7 @@
 """Shore hazards per ship: the seed's forward-of-beam/DR-line check and robust ray-casts.
 
-Candidate (ship, segment) pairs come from the chart's segment-midpoint cKDTree, so the cost is
-bounded by the look-ahead, not N x M.
+Candidate (ship, segment) pairs: all of them for small fleets and charts, else the chart's
+segment-midpoint cKDTree bounds them by the look-ahead (never a Python loop over ships or segments).
 """
 
 from __future__ import annotations
@@ -9,10 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
-
 from ..units import bearing_to, heading_vector, norm360, relative_bearing
-from .geometry import group_argmin, point_segment, ray_segment, segments_cross
+from .geometry import Candidates, point_segment, ray_segment, segments_cross
 
 DR_LENGTH_YD = 1000.0  # the seed's dead-reckoning line; pass more for big ships
 LOOKAHEAD_YD = 6000.0  # ray-cast and nearest-point search radius, about 3 nmi
@@ -58,30 +56,23 @@ def shore_ahead(x, y, heading, chart, dr_length_yd=DR_LENGTH_YD, lookahead_yd=LO
                 rays_rel_deg=RAYS_REL_DEG, beam_cutoff_deg=BEAM_CUTOFF_DEG) -> ShoreTable:
     """Shore hazards for N ships at (x, y) yd, heading deg true, on chart."""
     x, y, heading = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x, y, heading))
-    n = len(x)
     rays = norm360(np.asarray(rays_rel_deg, dtype=float).reshape(-1))
-    seg = chart.segments
-    ships = cKDTree(np.column_stack([x, y]))
     reach = max(lookahead_yd, dr_length_yd)
-    pr = ships.sparse_distance_matrix(chart.segment_tree, reach + chart.max_half_segment, output_type="ndarray")
-    si, sj = pr["i"].astype(np.intp), pr["j"].astype(np.intp)
-    px, py, s = x[si], y[si], seg[sj]
+    c = Candidates(x, y, len(chart.segments), chart.segment_tree, reach + chart.max_half_segment)
+    px, py, s = x[c.i], y[c.i], chart.segments[c.j]
 
     # ray-casts: ahead plus side rays, (P, 1 + K) distances reduced per ship with a minimum
     ang = np.concatenate([[0.0], rays])
-    hx, hy = heading_vector(heading[si][:, None] + ang[None, :])
-    t = ray_segment(px[:, None], py[:, None], hx, hy, s[:, None, :], tmax=lookahead_yd)
-    cast = np.full((n, len(ang)), np.inf)
-    np.minimum.at(cast, si, t)
+    hx, hy = heading_vector(heading[c.i][:, None] + ang[None, :])
+    cast = c.min(ray_segment(px[:, None], py[:, None], hx, hy, s[:, None, :], tmax=lookahead_yd))
 
     # nearest shore point in any direction (within the look-ahead)
     d, qx, qy = point_segment(px, py, s)
-    close = d <= lookahead_yd
-    k = group_argmin(si[close], d[close], n)
-    near, nx, ny = _take(d[close], k, np.inf), _take(qx[close], k, np.nan), _take(qy[close], k, np.nan)
+    k = c.argmin(np.where(d <= lookahead_yd, d, np.inf))
+    near, nx, ny = _take(d, k, np.inf), _take(qx, k, np.nan), _take(qy, k, np.nan)
     nrb = np.where(k >= 0, relative_bearing(bearing_to(nx - x, ny - y), heading), np.nan)
 
-    seed = _seed_check(x, y, heading, chart, ships, dr_length_yd, lookahead_yd, beam_cutoff_deg)
+    seed = _seed_check(x, y, heading, chart, dr_length_yd, lookahead_yd, beam_cutoff_deg)
     return ShoreTable(
         in_water=chart.is_water(x, y), ahead_range_yd=cast[:, 0], ray_rel_deg=rays, ray_range_yd=cast[:, 1:],
         nearest_yd=near, nearest_rel_bearing=nrb, nearest_x=nx, nearest_y=ny, **seed,
@@ -89,30 +80,30 @@ def shore_ahead(x, y, heading, chart, dr_length_yd=DR_LENGTH_YD, lookahead_yd=LO
     )
 
 
-def _seed_check(x, y, heading, chart, ships, dr_length_yd, lookahead_yd, beam_cutoff_deg):
+def _seed_check(x, y, heading, chart, dr_length_yd, lookahead_yd, beam_cutoff_deg):
     """Seed method: nearest vertex forward of the beam, its two segments, their crossing with the DR line."""
-    n = len(x)
-    pv = ships.sparse_distance_matrix(chart.vertex_tree, lookahead_yd, output_type="ndarray")
-    vi, vj, vd = pv["i"].astype(np.intp), pv["j"].astype(np.intp), pv["v"]
-    vx, vy = chart.vertices[vj, 0], chart.vertices[vj, 1]
-    rb = relative_bearing(bearing_to(vx - x[vi], vy - y[vi]), heading[vi])
-    fwd = (rb < beam_cutoff_deg) | (rb > 360.0 - beam_cutoff_deg)
-    k = group_argmin(vi[fwd], vd[fwd], n)
+    c = Candidates(x, y, len(chart.vertices), chart.vertex_tree, lookahead_yd)
+    vx, vy = chart.vertices[c.j, 0], chart.vertices[c.j, 1]
+    dx, dy = vx - x[c.i], vy - y[c.i]
+    vd = np.hypot(dx, dy)
+    rb = relative_bearing(bearing_to(dx, dy), heading[c.i])
+    fwd = ((rb < beam_cutoff_deg) | (rb > 360.0 - beam_cutoff_deg)) & (vd <= lookahead_yd)
+    k = c.argmin(np.where(fwd, vd, np.inf))
     has = k >= 0
-    v = _take(vj[fwd], k, -1)
+    v = _take(c.j, k, -1)
     segs = np.where(has[:, None], chart.vertex_segments[np.maximum(v, 0)], -1)
     hx, hy = heading_vector(heading)
-    dr = np.stack([ray_segment(x, y, hx, hy, chart.segments[np.maximum(segs[:, c], 0)], tmax=dr_length_yd)
-                   for c in (0, 1)], axis=1)
+    two = chart.segments[np.maximum(segs, 0)]  # (N, 2, 4)
+    dr = ray_segment(x[:, None], y[:, None], hx[:, None], hy[:, None], two, tmax=dr_length_yd).min(axis=1)
     return dict(
-        point_index=v, point_x=_take(vx[fwd], k, np.nan), point_y=_take(vy[fwd], k, np.nan),
-        point_range_yd=_take(vd[fwd], k, np.inf), point_rel_bearing=_take(rb[fwd], k, np.nan),
-        seg_a=segs[:, 0], seg_b=segs[:, 1], dr_range_yd=np.where(has, dr.min(axis=1), np.inf),
+        point_index=v, point_x=_take(vx, k, np.nan), point_y=_take(vy, k, np.nan),
+        point_range_yd=_take(vd, k, np.inf), point_rel_bearing=_take(rb, k, np.nan),
+        seg_a=segs[:, 0], seg_b=segs[:, 1], dr_range_yd=np.where(has, dr, np.inf),
     )
 
 
 def _take(a, k, fill):
-    """a[k] where k >= 0, else fill (k from group_argmin; a may be empty)."""
+    """a[k] where k >= 0, else fill (k from Candidates.argmin; a may be empty)."""
     if len(a) == 0:
         return np.full(k.shape, fill, dtype=np.result_type(a, np.asarray(fill)))
     return np.where(k >= 0, a[np.maximum(k, 0)], fill)
@@ -121,13 +112,8 @@ def _take(a, k, fill):
 def crosses_shore(x0, y0, x1, y1, chart):
     """True where the straight track (x0, y0) -> (x1, y1) meets any shore segment (vectorised)."""
     x0, y0, x1, y1 = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x0, y0, x1, y1))
-    mx, my = (x0 + x1) / 2, (y0 + y1) / 2
-    half = np.hypot(x1 - x0, y1 - y0) / 2
-    ships = cKDTree(np.column_stack([mx, my]))
-    pr = ships.sparse_distance_matrix(chart.segment_tree, float(half.max(initial=0)) + chart.max_half_segment,
-                                      output_type="ndarray")
-    si, sj = pr["i"].astype(np.intp), pr["j"].astype(np.intp)
-    hit = segments_cross(np.column_stack([x0[si], y0[si]]), np.column_stack([x1[si], y1[si]]), chart.segments[sj])
-    out = np.zeros(len(x0), bool)
-    out[si[hit]] = True
-    return out
+    half = float(np.hypot(x1 - x0, y1 - y0).max(initial=0)) / 2
+    c = Candidates((x0 + x1) / 2, (y0 + y1) / 2, len(chart.segments), chart.segment_tree,
+                   half + chart.max_half_segment)
+    p, q = np.column_stack([x0[c.i], y0[c.i]]), np.column_stack([x1[c.i], y1[c.i]])
+    return c.any(segments_cross(p, q, chart.segments[c.j]))

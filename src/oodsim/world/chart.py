@@ -56,17 +56,7 @@ def local_to_lonlat(x, y, origin):
 
 def points_in_polygon(x, y, poly):
     """Even-odd crossing test, vectorised over points (x, y) for one polygon (K, 2) -> bool."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    shape = np.broadcast(x, y).shape
-    px, py = np.broadcast_to(x, shape).ravel()[:, None], np.broadcast_to(y, shape).ravel()[:, None]
-    ax, ay = poly[:, 0][None, :], poly[:, 1][None, :]
-    bx, by = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
-    straddle = (ay > py) != (by > py)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = ax + (py - ay) * (bx - ax) / (by - ay)
-    inside = np.count_nonzero(straddle & (px < xc), axis=1) % 2 == 1
-    return inside.reshape(shape)
+    return _crossings_odd(x, y, ring_segments(np.asarray(poly, float)))
 
 
 def ring_segments(ring):
@@ -140,26 +130,55 @@ class Chart:
         """Zone names in file order."""
         return list(self.zones)
 
+    @cached_property
+    def _zone_edges(self):
+        """All zone edges stacked (E, 4) and an (E, Z) one-hot matrix of their zone."""
+        edges = [ring_segments(p) for p in self.zones.values()]
+        onehot = np.zeros((sum(len(e) for e in edges), len(edges)))
+        start = 0
+        for k, e in enumerate(edges):
+            onehot[start:start + len(e), k] = 1.0
+            start += len(e)
+        return (np.vstack(edges) if edges else np.empty((0, 4))), onehot
+
     def is_water(self, x, y):
-        """True where (x, y) is inside the shore and outside every island (vectorised)."""
-        wet = points_in_polygon(x, y, self.shore)
-        for isl in self.islands:
-            wet &= ~points_in_polygon(x, y, isl)
-        return wet
+        """True where (x, y) is inside the shore and outside every island (vectorised).
+
+        Islands lie inside the shore and apart, so the even-odd count over all rings at once is the answer.
+        """
+        return _crossings_odd(x, y, self.segments)
 
     def zone_index(self, x, y):
         """Index into zone_names of the first zone containing each point, -1 outside all."""
         x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        idx = np.full(x.shape, -1, dtype=int)
-        for k, poly in enumerate(self.zones.values()):
-            hit = (idx < 0) & points_in_polygon(x, y, poly)
-            idx[hit] = k
-        return idx
+        edges, onehot = self._zone_edges
+        if not len(edges):
+            return np.full(x.shape, -1, dtype=int)
+        inside = (_crossings(x.ravel(), y.ravel(), edges) @ onehot) % 2 == 1  # (N, Z)
+        idx = np.where(inside.any(axis=1), inside.argmax(axis=1), -1)
+        return idx.reshape(x.shape)
 
     def zone_of(self, x, y):
         """Zone name of each point ('' outside every zone)."""
         names = np.array([*self.zone_names, ""], dtype=object)
         return names[self.zone_index(x, y)]
+
+
+def _crossings(px, py, seg):
+    """(N, E) 0/1: does the ray from p towards +x cross edge e (half-open rule, even-odd test)."""
+    px, py = np.asarray(px, float)[:, None], np.asarray(py, float)[:, None]
+    ax, ay, bx, by = seg[:, 0], seg[:, 1], seg[:, 2], seg[:, 3]
+    straddle = (ay > py) != (by > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xc = ax + (py - ay) * (bx - ax) / (by - ay)
+    return (straddle & (px < xc)).astype(float)
+
+
+def _crossings_odd(x, y, seg):
+    """Even-odd point-in-rings test over the edge set seg, vectorised, shaped like x and y."""
+    x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+    odd = _crossings(x.ravel(), y.ravel(), seg).sum(axis=1) % 2 == 1
+    return odd.reshape(x.shape)
 
 
 # ---------------------------------------------------------------- loading
