@@ -15,6 +15,7 @@ from .errors import UserError
 
 # module paths (relative to oodsim) whose register() adds a sub-command; order = help order
 COMMANDS = [
+    "sim.command",
     "trials.command",
     "dis.command",
 ]

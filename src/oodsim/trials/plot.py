@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..outputs.style import hull_outline, plt
+from ..outputs.style import plt
+from ..sensing.hulls import hull_outline
 from ..shipclass import ShipClass
 from .runner import History
 
@@ -18,8 +19,8 @@ def plot_trial(kind: str, cls: ShipClass, hist: History, result: dict, speed_kts
     ax.plot(hist.x, hist.y, color="tab:blue", lw=1.2, label="track (reference point)")
     every = max(1, len(hist.t) // 14)
     for i in range(0, len(hist.t), every):
-        ox, oy = hull_outline(hist.x[i], hist.y[i], hist.heading[i], cls.length_yd, cls.beam_yd)
-        ax.fill(ox, oy, color="0.35", alpha=0.6, lw=0)
+        poly = hull_outline(hist.x[i], hist.y[i], hist.heading[i], cls.length_yd, cls.beam_yd)[0]
+        ax.fill(poly[:, 0], poly[:, 1], color="0.35", alpha=0.6, lw=0)
     if kind == "turn":
         adv, tr, td = result["advance_yd"], result["transfer_yd"], result["tactical_diameter_yd"]
         side = np.sign(hist.x[-1] if hist.x[-1] != 0 else 1.0)

@@ -1,0 +1,29 @@
+"""Observers of a running simulation: the run recorder (tracks/events files)."""
+
+from __future__ import annotations
+
+from ..outputs.recorder import RunRecorder
+
+
+class RecorderObserver:
+    """Writes events as they happen and a track row per entity every `track_interval` seconds."""
+
+    def __init__(self, recorder: RunRecorder, track_interval: float):
+        self.rec = recorder
+        self.interval = track_interval
+        self._next = 0.0
+
+    def on_event(self, sim, record: dict) -> None:
+        self.rec.event(record)
+
+    def on_step(self, sim) -> None:
+        if sim.t + 1e-9 >= self._next:
+            self.write_tracks(sim)
+            self._next += self.interval
+
+    def write_tracks(self, sim) -> None:
+        f, s = sim.fleet, sim.fleet.state
+        self.rec.track_rows(sim.t, f.ids, f.classes,
+                            {"x": s.x, "y": s.y, "z": 0.0 * s.x, "heading": s.heading, "speed": f.speed_kts,
+                             "rudder": s.rudder, "rpm": s.n, "turn_rate": s.r, "roll": s.roll,
+                             "pitch": 0.0 * s.x}, "local")

@@ -1,0 +1,191 @@
+"""The simulation loop: sense -> decide (CLIPS) -> act (dynamics) -> publish, on one clock.
+
+Time is t = k * dt (no accumulated drift).  Physics runs every step; the OOD decides every
+`physics_hz / decision_hz` steps.  Observers (recorder, DIS, viewer) read the state after each step;
+the core never imports them.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+from ..dynamics.ship import step as physics_step
+from ..errors import UserError
+from ..sensing.contacts import contacts as sense_contacts
+from ..sensing.hulls import hull_aground, hull_overlaps
+from ..sensing.shore import shore_ahead
+from ..sensing.zones import zone_info
+from ..world.scenario import Scenario
+from .fleet import Fleet
+from .situation import ood_inputs
+
+SENSOR_RANGE_YD = 20000.0
+
+
+@dataclass
+class RunStats:
+    decision_cycles: int = 0
+    orders: int = 0
+    rule_firings: int = 0
+    collisions: int = 0
+    groundings: int = 0
+    min_separation_yd: float = float("inf")
+    wall_seconds: float = 0.0
+
+
+@dataclass
+class SimOptions:
+    decision_hz: float = 10.0
+    physics_hz: float = 10.0
+    rule_files: tuple = ()
+    builtin_rules: bool = True
+    sensor_range_yd: float = SENSOR_RANGE_YD
+    params: dict = field(default_factory=dict)
+
+
+class Simulation:
+    """One scenario's world: the fleet, its OODs and the clock."""
+
+    def __init__(self, scenario: Scenario, options: SimOptions | None = None):
+        from ..ood.engine import OODEngine  # the one module that owns clipspy
+
+        self.scenario = scenario
+        self.opt = options or SimOptions()
+        ratio = self.opt.physics_hz / self.opt.decision_hz
+        if self.opt.decision_hz <= 0 or ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+            raise UserError(f"--physics-hz {self.opt.physics_hz:g} must be a whole multiple of "
+                            f"--decision-hz {self.opt.decision_hz:g}")
+        self.steps_per_decision = int(round(ratio))
+        self.dt = 1.0 / self.opt.physics_hz
+        self.fleet = Fleet.from_specs(scenario.entities)
+        self.engine = OODEngine(world=scenario.world,
+                                extra_rule_files=tuple(scenario.rules) + tuple(self.opt.rule_files),
+                                builtin=self.opt.builtin_rules, params=self.opt.params or None)
+        self.k = 0
+        self.stats = RunStats()
+        self.observers: list = []
+        self._touching: set = set()
+        self._aground = np.zeros(len(self.fleet), dtype=bool)
+        self.last_contacts = None
+
+    @property
+    def t(self) -> float:
+        return self.k * self.dt
+
+    # -- events -------------------------------------------------------------------------------
+    def emit(self, record: dict) -> None:
+        for obs in self.observers:
+            obs.on_event(self, record)
+
+    # -- one decision cycle ------------------------------------------------------------------
+    def sense(self):
+        f, s = self.fleet, self.fleet.state
+        heading, speed = s.heading, f.speed_kts
+        con = sense_contacts(s.x, s.y, heading, speed, self.opt.sensor_range_yd)
+        chart = self.scenario.chart
+        shore = shore_ahead(s.x, s.y, heading, chart) if chart is not None else None
+        zones = zone_info(s.x, s.y, heading, chart) if chart is not None and chart.zones else None
+        return con, shore, zones
+
+    def decide(self) -> None:
+        con, shore, zones = self.sense()
+        self.last_contacts = con
+        if len(con.range_yd):
+            self.stats.min_separation_yd = min(self.stats.min_separation_yd, float(con.range_yd.min()))
+        if not self.fleet.ood.any():
+            return
+        ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones)
+        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d)
+        self.stats.decision_cycles += 1
+        self.stats.rule_firings = self.engine.rule_firings
+        index = {sid: i for i, sid in enumerate(self.fleet.ids)}
+        s = self.fleet.state
+        for o in orders:
+            i = index[o.ship]
+            if not self.fleet.ood[i]:
+                continue
+            prev_h, prev_s = float(s.ordered_heading[i]), float(s.ordered_speed[i])
+            self.fleet.order(i, o.heading, o.speed)
+            self.stats.orders += 1
+            self.emit({"t": round(self.t, 3), "entity": o.ship, "kind": "order",
+                       "heading": round(float(s.ordered_heading[i]), 1), "speed": round(float(s.ordered_speed[i]), 2),
+                       "prev_heading": round(prev_h, 1), "prev_speed": round(prev_s, 2),
+                       "rules": list(o.rules), "why": o.why})
+
+    # -- incidents -----------------------------------------------------------------------------
+    def check_incidents(self) -> None:
+        f, s = self.fleet, self.fleet.state
+        pairs = hull_overlaps(s.x, s.y, s.heading, f.length, f.beam)
+        now = {(int(a), int(b)) for a, b in pairs}
+        for a, b in sorted(now - self._touching):
+            self.stats.collisions += 1
+            self.emit({"t": round(self.t, 3), "entity": f.ids[a], "kind": "collision", "other": f.ids[b],
+                       "x": float(s.x[a]), "y": float(s.y[a]),
+                       "range_yd": float(np.hypot(s.x[a] - s.x[b], s.y[a] - s.y[b]))})
+        self._touching = now
+        chart = self.scenario.chart
+        if chart is not None:
+            aground = hull_aground(s.x, s.y, s.heading, f.length, f.beam, chart)
+            for i in np.flatnonzero(aground & ~self._aground):
+                self.stats.groundings += 1
+                self.emit({"t": round(self.t, 3), "entity": f.ids[i], "kind": "grounding",
+                           "x": float(s.x[i]), "y": float(s.y[i])})
+            self._aground = aground
+
+    # -- the loop ------------------------------------------------------------------------------
+    def step(self) -> None:
+        if self.k % self.steps_per_decision == 0:
+            self.decide()
+            self.check_incidents()
+        physics_step(self.fleet.state, self.fleet.params, self.dt)
+        self.k += 1
+        for obs in self.observers:
+            obs.on_step(self)
+
+    def run(self, duration: float, progress=None, realtime_rate: float | None = None) -> RunStats:
+        """Run for `duration` simulated seconds; `progress(t)` is called about once per simulated second."""
+        n_steps = int(round(duration / self.dt))
+        start = time.perf_counter()
+        per_second = max(1, int(round(1.0 / self.dt)))
+        try:
+            for _ in range(n_steps):
+                self.step()
+                if self.k % per_second == 0:
+                    if progress is not None:
+                        progress(self.t)
+                    if realtime_rate:
+                        ahead = self.t / realtime_rate - (time.perf_counter() - start)
+                        if ahead > 0:
+                            time.sleep(ahead)
+        finally:
+            self.stats.wall_seconds = time.perf_counter() - start
+        return self.stats
+
+    def summary(self, complete: bool = True) -> dict:
+        st = self.stats
+        n_surface = len(self.fleet)
+        return {
+            "scenario": self.scenario.name,
+            "world": self.scenario.world,
+            "seed": self.scenario.seed,
+            "sim_seconds": round(self.t, 3),
+            "wall_seconds": round(st.wall_seconds, 3),
+            "realtime_factor": round(self.t / st.wall_seconds, 1) if st.wall_seconds > 0 else None,
+            "entities": n_surface,
+            "decision_hz": self.opt.decision_hz,
+            "physics_hz": self.opt.physics_hz,
+            "decision_cycles": st.decision_cycles,
+            "orders": st.orders,
+            "rule_firings": st.rule_firings,
+            "collisions": st.collisions,
+            "groundings": st.groundings,
+            "min_separation_yd": (round(st.min_separation_yd, 1)
+                                  if n_surface >= 2 and np.isfinite(st.min_separation_yd) else None),
+            "complete": complete,
+        }
+
+
