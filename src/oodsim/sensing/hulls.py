@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from ..units import heading_vector
 from .geometry import Candidates, convex_overlap, inside_convex, pairs_within, point_segment, segments_cross
 
