@@ -36,7 +36,7 @@ class DecodeError(ValueError):
 
 # ---------------------------------------------------------------- records: ours <-> opendis
 def _eid(e: EntityId) -> dis7.EntityID:
-    return dis7.EntityID(int(e.site), int(e.application), int(e.entity))
+    return dis7.EntityID(*(int(v) for v in e))
 
 
 def _from_eid(o) -> EntityId:
