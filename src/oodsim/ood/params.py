@@ -1,0 +1,93 @@
+"""Tunable numbers of the OOD rules, and the resolution of the facts Python writes.
+
+Every parameter becomes a CLIPS global `?*name-with-dashes*` (declared and documented in
+rules/templates.clp); Python defines them before the rule files load, so a user rule file loaded
+afterwards can redefine one.  Units are in the names' comments below.
+"""
+
+from __future__ import annotations
+
+from ..errors import UserError
+
+DEFAULT_PARAMS: dict[str, float] = {
+    # COLREG (collision.clp)
+    "act_range": 12000.0,  # yd: contacts farther than this are not assessed for risk
+    "cpa_risk": 2000.0,  # yd: CPA under this with TCPA in [0, tcpa_act) = risk of collision
+    "tcpa_act": 900.0,  # s
+    "cpa_danger": 800.0,  # yd: close quarters (slow down; the stand-on vessel acts)
+    "tcpa_danger": 300.0,  # s
+    "tcpa_stand_on": 420.0,  # s: stand-on acts alone when CPA < cpa_risk and TCPA under this
+    "clear_range": 2500.0,  # yd: past CPA and farther than this = clear, resume
+    "no_intercept": 1.0e8,  # yd: intercept_range at or over this = no intercept fwd of both beams
+    "meet_sector": 10.0,  # deg: half-width of the head-on sector
+    "stern_sector": 112.5,  # deg rel: 112.5..247.5 = stern sector (22.5 deg abaft the beam)
+    "alter": 30.0,  # deg: smallest alteration (Rule 8; the seed's 30)
+    "alter_step": 15.0,  # deg: further alteration when the first does not clear
+    "alter_max": 120.0,  # deg: largest alteration from the base course
+    "stand_on_alter": 60.0,  # deg: the stand-on vessel's turn when she acts alone
+    "slow_factor": 0.5,  # fraction of base speed at close quarters
+    "turn_settle": 5.0,  # deg: within this of the ordered heading = turn finished
+    # shoreline.clp / zones.clp
+    "gnct_factor": 1.5,  # get-no-closer-than = max(gnct_min, gnct_factor * tactical diameter)
+    "gnct_min": 600.0,  # yd
+    "shore_bow_factor": 0.5,  # nearest shore fwd of the beam under this * gnct is near too
+    "shore_clear_factor": 1.5,  # a side is open when its ray is clear beyond this * gnct
+    "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
+    "zone_divisor": 3.0,  # zones I-III: turn = centre relative bearing / this (seed)
+    "beacon_d_from": 340.0,  # deg true: headings from here ...
+    "beacon_d_to": 160.0,  # ... to here steer at beacon D in zones IV-V, else beacon F
+    # transit.clp
+    "goal_tolerance": 2.0,  # deg
+    "goal_slow_range": 2000.0,  # yd
+    "goal_slow_speed": 5.0,  # kt
+    "goal_arrive": 200.0,  # yd
+}
+
+# Deadband of each fact slot Python writes: a slot is rewritten only when its value moved by more
+# than this since it was last written (0 = on any change), so every slot a rule sees is within
+# this of the current value, and a quiet cycle costs almost nothing.  Units of the slot.
+DEFAULT_RESOLUTION: dict[str, float] = {
+    "x": 2.0, "y": 2.0, "heading": 0.2, "speed": 0.05, "ordered-heading": 0.0,
+    "ordered-speed": 0.0, "max-speed": 0.0, "length": 0.0, "tactical-diameter": 0.0,
+    "goal-x": 0.0, "goal-y": 0.0, "goal-bearing": 0.2, "goal-range": 2.0,
+    "range": 2.0, "true-bearing": 0.2, "rel-bearing": 0.2, "target-angle": 0.2, "cpa": 5.0,
+    "tcpa": 0.5, "intercept-range": 5.0, "other-heading": 0.2, "other-speed": 0.05,
+    "ahead-range": 5.0, "fwd-range": 5.0, "fwd-rel-bearing": 0.5, "clear-port-90": 5.0,
+    "clear-port-60": 5.0, "clear-port-30": 5.0, "clear-stbd-30": 5.0, "clear-stbd-60": 5.0,
+    "clear-stbd-90": 5.0, "nearest-range": 5.0,
+    "center-rel-bearing": 0.5, "beacon-d-true-bearing": 0.2, "beacon-f-true-bearing": 0.2,
+}
+
+
+def clips_global(name: str) -> str:
+    """Python parameter name -> CLIPS global name without the ?* *: `cpa_risk` -> `cpa-risk`."""
+    return name.replace("_", "-")
+
+
+def merge_params(params: dict | None, source: str = "params") -> dict[str, float]:
+    """Defaults updated with `params`; unknown names or non-numbers raise UserError."""
+    out = dict(DEFAULT_PARAMS)
+    for key, value in (params or {}).items():
+        k = key.replace("-", "_")
+        if k not in DEFAULT_PARAMS:
+            raise UserError(f"{source}: unknown OOD parameter {key!r} (known: {', '.join(sorted(DEFAULT_PARAMS))})")
+        try:
+            out[k] = float(value)
+        except (TypeError, ValueError):
+            raise UserError(f"{source}: OOD parameter {key!r} must be a number, got {value!r}") from None
+    return out
+
+
+def merge_resolution(resolution: dict | float | None) -> dict[str, float]:
+    """Default deadbands, all set to one number (0 = exact) or updated per slot."""
+    if resolution is None:
+        return dict(DEFAULT_RESOLUTION)
+    if isinstance(resolution, (int, float)):
+        return {k: float(resolution) for k in DEFAULT_RESOLUTION}
+    out = dict(DEFAULT_RESOLUTION)
+    for k, v in resolution.items():
+        k = k.replace("_", "-")
+        if k not in out:
+            raise UserError(f"resolution: unknown fact slot {k!r}")
+        out[k] = float(v)
+    return out

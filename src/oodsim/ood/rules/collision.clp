@@ -1,0 +1,311 @@
+;;; collision.clp -- COLREG collision avoidance: the highest priority (?*collision*).
+;;;
+;;; Flow: contact -> risk (logical) -> encounter (memory: situation, role, base course, avoiding
+;;; course) -> intent (logical).  Encounters are modified when the give-way turn is not enough
+;;; (Rule 8), when the stand-on vessel must act alone (Rule 17), at close quarters (slow down),
+;;; and end when the contact is past and clear; then a `resume` fact brings back the old course
+;;; or the goal.  Numbers are globals from templates.clp (set from Python params).
+
+(deffunction why-encounter "One line: situation, contact, bearing, range, CPA, TCPA -> action."
+  (?sit ?c ?rb ?rg ?cpa ?tc ?intent ?crs ?spd ?bs ?aim)
+  (bind ?w (format nil "%s: %s bearing %s° rel, %s yd, CPA %s yd in %s min → %s"
+                   ?sit ?c (fmt-deg ?rb) (fmt-yd ?rg) (fmt-yd ?cpa) (fmt-min ?tc) ?intent))
+  (if (neq ?aim "") then (bind ?w (str-cat ?w ", steer " (fmt-deg ?crs) " " ?aim)))
+  (if (< ?spd (- ?bs 0.05)) then (bind ?w (str-cat ?w ", slow to " (fmt-kt ?spd) " kt")))
+  ?w)
+
+;;; ---------------------------------------------------------------- risk of collision
+(defrule colreg-contact-risk-flag
+  "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
+  (declare (salience ?*assess*))
+  (logical (contact (own ?o) (other ?c)
+                    (range ?r&:(< ?r ?*act-range*))
+                    (cpa ?cpa&:(< ?cpa ?*cpa-risk*))
+                    (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-act*)))))
+  =>
+  (assert (risk (own ?o) (other ?c))))
+
+;;; ---------------------------------------------------------------- classify (one encounter per pair)
+(defrule colreg-meeting-detect
+  "Head-on (Rule 14): each ship sees the other within meet-sector of her bow; both alter to starboard."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c)
+           (rel-bearing ?rb&:(near-ahead ?rb ?*meet-sector*))
+           (target-angle ?ta&:(near-ahead ?ta ?*meet-sector*)))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation meeting) (role give-way) (action steer)
+                     (base-heading ?oh) (base-speed ?os) (speed ?os)
+                     (course (norm360 (+ ?oh ?*alter*))) (alter ?*alter*) (since ?*now*)
+                     (intent "alter to starboard") (aim "to pass port to port")
+                     (rules colreg-meeting-detect))))
+
+(defrule colreg-overtaking-detect
+  "Overtaking (Rule 13): own ship is in the other's stern sector; keep clear, alter to starboard
+   and pass on her starboard side, whatever the bearing."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c)
+           (target-angle ?ta&:(in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation overtaking) (role give-way) (action steer)
+                     (base-heading ?oh) (base-speed ?os) (speed ?os)
+                     (course (norm360 (+ ?oh ?*alter*))) (alter ?*alter*) (since ?*now*)
+                     (intent "overtaking, keep clear") (aim "to pass on her starboard side")
+                     (rules colreg-overtaking-detect))))
+
+(defrule colreg-overtaken-detect
+  "Being overtaken (Rules 13, 17): the other is in own stern sector and closing; stand on."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c)
+           (rel-bearing ?rb&:(in-sector ?rb ?*stern-sector* (- 360.0 ?*stern-sector*)))
+           (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation overtaken) (role stand-on) (action hold)
+                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course ?oh) (since ?*now*)
+                     (intent "being overtaken, stand on") (aim "")
+                     (rules colreg-overtaken-detect))))
+
+(defrule colreg-crossing-starboard-give-way
+  "Crossing (Rule 15), the other on own starboard side with a course-line intercept forward of
+   both beams: give way, steer her true bearing + alter to pass astern (at least alter to starboard)."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c) (true-bearing ?tb) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
+           (rel-bearing ?rb&:(in-sector ?rb 0.0 ?*stern-sector*))
+           (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
+  (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
+  (test (< ?rb ?*stern-sector*))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (bind ?crs (starboard-course ?oh (+ ?tb ?*alter*)))
+  (assert (encounter (own ?o) (other ?c) (situation crossing) (role give-way) (action steer)
+                     (base-heading ?oh) (base-speed ?os) (speed ?os)
+                     (course ?crs) (alter (norm360 (- ?crs ?oh))) (since ?*now*)
+                     (intent "give way") (aim "to pass astern")
+                     (rules colreg-crossing-starboard-give-way))))
+
+(defrule colreg-crossing-port-stand-on
+  "Crossing (Rules 15, 17), the other on own port side with an intercept forward of both beams:
+   stand on (keep course and speed)."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
+           (rel-bearing ?rb&:(in-sector ?rb (- 360.0 ?*stern-sector*) 360.0))
+           (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
+  (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
+  (test (> ?rb (- 360.0 ?*stern-sector*)))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation crossing) (role stand-on) (action hold)
+                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course ?oh) (since ?*now*)
+                     (intent "stand on") (aim "")
+                     (rules colreg-crossing-port-stand-on))))
+
+(defrule colreg-close-quarters-detect
+  "Close quarters not classified above (e.g. no intercept forward of both beams): alter to
+   starboard and slow down (Rules 8, 17 b)."
+  (declare (salience (- ?*assess* 10)))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*)))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation close-quarters) (role give-way) (action steer)
+                     (base-heading ?oh) (base-speed ?os) (speed (* ?os ?*slow-factor*))
+                     (course (norm360 (+ ?oh ?*alter*))) (alter ?*alter*) (since ?*now*)
+                     (intent "close quarters, alter to starboard and slow") (aim "")
+                     (rules colreg-close-quarters-detect))))
+
+;;; ---------------------------------------------------------------- adjust the encounter
+(defrule colreg-stand-on-act-starboard
+  "Rule 17 a ii, c: the give-way vessel is not keeping clear (CPA under cpa-risk, TCPA under
+   tcpa-stand-on); act alone, to starboard -- never to port for a vessel on own port side."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh) (rules $?r))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(>= ?rb 180.0))
+           (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  =>
+  (modify ?e (action steer) (course (norm360 (+ ?bh ?*stand-on-alter*))) (alter ?*stand-on-alter*)
+          (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
+          (aim "to starboard") (rules (add-rule ?r colreg-stand-on-act-starboard))))
+
+(defrule colreg-stand-on-act-port
+  "Rule 17 a ii: as above for a vessel on own starboard side (being overtaken from the starboard
+   quarter): turn away from her, to port."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh) (rules $?r))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(< ?rb 180.0))
+           (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  =>
+  (modify ?e (action steer) (course (norm360 (- ?bh ?*stand-on-alter*))) (alter (- 0.0 ?*stand-on-alter*))
+          (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
+          (aim "away to port") (rules (add-rule ?r colreg-stand-on-act-port))))
+
+(defrule colreg-give-way-alter-more
+  "Rule 8: the turn is done but CPA is still under cpa-risk and closing: alter alter-step more
+   to starboard (up to alter-max from the base course)."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs)
+                   (alter ?a&:(and (>= ?a 0.0) (< ?a ?*alter-max*))) (rules $?r))
+  (ship (id ?o) (heading ?h&:(< (abs (angle-diff ?crs ?h)) ?*turn-settle*)))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(>= ?tc 0.0)))
+  =>
+  (bind ?step (min ?*alter-step* (- ?*alter-max* ?a)))
+  (modify ?e (course (norm360 (+ ?crs ?step))) (alter (+ ?a ?step))
+          (rules (add-rule ?r colreg-give-way-alter-more))))
+
+(defrule colreg-close-quarters-slow
+  "Close quarters (CPA under cpa-danger, TCPA under tcpa-danger): turning alone cannot clear in
+   time, reduce to slow-factor of the base speed as well."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs)
+                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (rules $?r))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
+           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*))))
+  =>
+  (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-close-quarters-slow))))
+
+;;; ---------------------------------------------------------------- end of an encounter
+(defrule colreg-encounter-past-clear
+  "Past CPA (TCPA < 0) and beyond clear-range: the encounter is over."
+  (declare (salience (+ ?*assess* 10)))
+  ?e <- (encounter (own ?o) (other ?c) (state active))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0)) (range ?r&:(> ?r ?*clear-range*)))
+  =>
+  (modify ?e (state clear)))
+
+(defrule colreg-encounter-far-clear
+  "The contact has opened beyond act-range: the encounter is over."
+  (declare (salience (+ ?*assess* 10)))
+  ?e <- (encounter (own ?o) (other ?c) (state active))
+  (contact (own ?o) (other ?c) (range ?r&:(> ?r ?*act-range*)))
+  =>
+  (modify ?e (state clear)))
+
+(defrule colreg-encounter-lost-clear
+  "The contact is no longer sensed: the encounter is over."
+  (declare (salience (+ ?*assess* 10)))
+  ?e <- (encounter (own ?o) (other ?c) (state active))
+  (not (contact (own ?o) (other ?c)))
+  =>
+  (modify ?e (state clear)))
+
+(defrule colreg-stand-on-released-clear
+  "Standing on and the give-way vessel has opened CPA beyond cpa-risk: nothing to hold any more."
+  (declare (salience (+ ?*assess* 10)))
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(>= ?cpa ?*cpa-risk*)))
+  =>
+  (modify ?e (state clear)))
+
+(defrule colreg-clear-hold-forget
+  "A stand-on encounter never changed course: forget it."
+  (declare (salience (+ ?*assess* 5)))
+  ?e <- (encounter (action hold) (state clear))
+  =>
+  (retract ?e))
+
+(defrule colreg-clear-remember-resume
+  "An avoiding encounter is over: remember the course and speed held before it."
+  (declare (salience (+ ?*assess* 5)))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state clear) (base-heading ?bh)
+                   (base-speed ?bs) (since ?t))
+  (not (resume (own ?o)))
+  =>
+  (retract ?e)
+  (assert (resume (own ?o) (heading ?bh) (speed ?bs) (other ?c) (since ?t))))
+
+(defrule colreg-clear-keep-older-resume
+  "Another encounter began earlier and its resume is kept: forget this one."
+  (declare (salience (+ ?*assess* 5)))
+  ?e <- (encounter (own ?o) (action steer) (state clear) (since ?t))
+  (resume (own ?o) (since ?t0&:(<= ?t0 ?t)))
+  =>
+  (retract ?e))
+
+(defrule colreg-clear-replace-newer-resume
+  "This encounter began before the one whose resume is pending: resume its base instead."
+  (declare (salience (+ ?*assess* 5)))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state clear) (base-heading ?bh)
+                   (base-speed ?bs) (since ?t))
+  ?r <- (resume (own ?o) (since ?t0&:(> ?t0 ?t)))
+  =>
+  (retract ?e)
+  (modify ?r (heading ?bh) (speed ?bs) (other ?c) (since ?t)))
+
+;;; ---------------------------------------------------------------- intents
+(defrule colreg-avoid-steer
+  "Steer the avoiding course and speed; among several threats the smallest CPA ranks first."
+  (declare (salience ?*collision*))
+  (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
+                      (course ?crs) (speed ?spd) (base-speed ?bs) (intent ?in) (aim ?aim) (rules $?r))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
+  =>
+  (assert (intent (own ?o) (level ?*collision*) (rank ?cpa) (heading ?crs) (speed ?spd)
+                  (rules (add-rule ?r colreg-avoid-steer))
+                  (why (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs ?aim)))))
+
+(defrule colreg-stand-on-hold
+  "Rule 17 a i: the stand-on vessel keeps her course and speed (outranks zone and transit turns,
+   not grounding avoidance)."
+  (declare (salience ?*hold*))
+  (logical (encounter (own ?o) (other ?c) (action hold) (state active) (situation ?sit)
+                      (intent ?in) (rules $?r))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc))
+           (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os)))
+  =>
+  (assert (intent (own ?o) (level ?*hold*) (rank ?cpa) (heading ?oh) (speed ?os)
+                  (rules (add-rule ?r colreg-stand-on-hold))
+                  (why (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?oh ?os ?os "")))))
+
+(defrule colreg-resume-goal
+  "Clear of every avoiding encounter: head for the goal again at the speed held before."
+  (declare (salience ?*resume*))
+  (logical (resume (own ?o) (speed ?s) (other ?c))
+           (ship (id ?o) (has-goal yes) (heading ?h) (ordered-heading ?oh) (goal-bearing ?gb))
+           (not (encounter (own ?o) (action steer) (state active))))
+  =>
+  (assert (intent (own ?o) (level ?*resume*) (heading (steer-or-keep ?h ?oh ?gb)) (speed ?s)
+                  (rules colreg-encounter-past-clear colreg-resume-goal)
+                  (why (format nil "clear of %s: resume goal, steer %s at %s kt"
+                               ?c (fmt-deg ?gb) (fmt-kt ?s))))))
+
+(defrule colreg-resume-course
+  "Clear of every avoiding encounter, no goal: back to the course and speed held before."
+  (declare (salience ?*resume*))
+  (logical (resume (own ?o) (heading ?bh) (speed ?s) (other ?c) (course ?cs))
+           (ship (id ?o) (has-goal no))
+           (not (encounter (own ?o) (action steer) (state active))))
+  =>
+  (assert (intent (own ?o) (level ?*resume*) (heading (if (eq ?cs yes) then ?bh else -1.0)) (speed ?s)
+                  (rules colreg-encounter-past-clear colreg-resume-course)
+                  (why (format nil "clear of %s: resume course %s at %s kt"
+                               ?c (fmt-deg ?bh) (fmt-kt ?s))))))
+
+(defrule colreg-resume-done-forget
+  "The resumed speed (and, without a goal, course) is ordered: the resume is done."
+  (declare (salience ?*assess*))
+  ?r <- (resume (own ?o) (heading ?bh) (speed ?s) (course ?cs))
+  (ship (id ?o) (has-goal ?g) (ordered-heading ?oh) (ordered-speed ?os&:(< (abs (- ?os ?s)) 0.05)))
+  (test (or (eq ?g yes) (eq ?cs no) (< (abs (angle-diff ?bh ?oh)) 0.5)))
+  =>
+  (retract ?r))
+
+(defrule colreg-resume-shore-forget
+  "A shore turn supersedes a pending resume of course (no goal): resume only the speed."
+  (declare (salience ?*assess*))
+  ?r <- (resume (own ?o) (course yes))
+  (ship (id ?o) (has-goal no))
+  (shore-near (own ?o))
+  =>
+  (modify ?r (course no)))

@@ -1,0 +1,62 @@
+;;; shoreline.clp -- grounding avoidance (lake world): ?*shore* and ?*shore-open*.
+;;;
+;;; The seed's method: the shore along the dead-reckoning line (ahead-range), or the nearest shore
+;;; point forward of the beam, closer than a "get no closer than" distance -> turn.  Here that
+;;; distance scales with the ship's tactical diameter.  Where to turn comes from the zone rules
+;;; (zones.clp asserts a `proposal`); a proposal that would turn toward land (its 30-degree ray
+;;; is not clear) or barely turns is not taken, and the ship turns to the open side instead.
+
+(defrule shore-ahead-near-flag
+  "Shore along the heading closer than get-no-closer-than."
+  (declare (salience ?*assess*))
+  (logical (ship (id ?o) (tactical-diameter ?td))
+           (shore (own ?o) (ahead-range ?a&:(< ?a (gnct ?td)))))
+  =>
+  (assert (shore-near (own ?o) (range ?a) (limit (gnct ?td)) (how ahead)
+                      (rule shore-ahead-near-flag))))
+
+(defrule shore-bow-near-flag
+  "Shore forward of the beam closer than shore-bow-factor * get-no-closer-than, off the heading."
+  (declare (salience ?*assess*))
+  (logical (ship (id ?o) (tactical-diameter ?td))
+           (shore (own ?o) (ahead-range ?a&:(>= ?a (gnct ?td)))
+                  (fwd-range ?f&:(< ?f (* ?*shore-bow-factor* (gnct ?td))))))
+  =>
+  (assert (shore-near (own ?o) (range ?f) (limit (gnct ?td)) (how bow)
+                      (rule shore-bow-near-flag))))
+
+(defrule shore-near-steer-proposal
+  "Shore near and the zone's turn leads to open water (its 30-degree ray clear) or is a channel
+   beacon: take the zone's heading."
+  (declare (salience ?*shore*))
+  (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
+           (proposal (own ?o) (heading ?ph) (turn ?tu) (trusted ?tr) (rule ?pr) (why ?pw))
+           (shore (own ?o) (clear-port-30 ?p30) (clear-stbd-30 ?s30))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh))
+           (test (or (eq ?tr yes)
+                     (and (>= (abs ?tu) ?*shore-min-turn*)
+                          (>= (if (> ?tu 0.0) then ?s30 else ?p30)
+                              (* ?*shore-clear-factor* ?lim))))))
+  =>
+  (bind ?hd (steer-or-keep ?h ?oh ?ph))
+  (assert (intent (own ?o) (level ?*shore*) (heading ?hd)
+                  (rules ?fr ?pr shore-near-steer-proposal)
+                  (why (format nil "shore %s yd %s (limit %s yd); %s → steer %s"
+                               (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph))))))
+
+(defrule shore-near-steer-open-side
+  "Shore near: turn 30, 60 or 90 degrees toward the side with open water (ray-cast clear ranges);
+   outranked by a usable zone proposal."
+  (declare (salience ?*shore-open*))
+  (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
+           (shore (own ?o) (clear-port-90 ?p90) (clear-port-60 ?p60) (clear-port-30 ?p30)
+                  (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh)))
+  =>
+  (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim)))
+  (bind ?target (norm360 (+ ?h ?tu)))
+  (assert (intent (own ?o) (level ?*shore-open*) (heading (steer-or-keep ?h ?oh ?target))
+                  (rules ?fr shore-near-steer-open-side)
+                  (why (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s"
+                               (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu))
+                               (if (> ?tu 0.0) then "starboard" else "port") (fmt-deg ?target))))))

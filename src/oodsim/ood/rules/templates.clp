@@ -1,0 +1,289 @@
+;;; templates.clp -- the fact interface of the oodsim Officer of the Deck (OOD).
+;;;
+;;; Loaded first, before every rule file (built-in or user).  Units: yards, knots, seconds,
+;;; degrees true in [0, 360) unless a slot says "signed" (then [-180, 180), + = starboard).
+;;; Facts in (ship, contact, shore, zone) belong to Python: they are modified in place each
+;;; decision cycle and retracted when their entity or pair disappears.  Conclusions and memory
+;;; (risk, encounter, resume, shore-near, proposal, arrived, intent) belong to the rules.
+;;; Orders out: rules assert `intent` facts (one per concern that wants the helm); the rule
+;;; ood-select-intent turns the highest intent of each ship into one `order`, which Python reads
+;;; and retracts.  A user rule may also assert an `order` directly.
+
+;;; ---------------------------------------------------------------- priorities (one place)
+;;; Intent levels; also used as rule saliences so that assessment fires before action.
+(defglobal
+  ?*assess* = 1000      ; conclusions and memory: risk, encounters, shore-near, zone proposals
+  ?*collision* = 400    ; COLREG: give-way steering, stand-on acting alone, close quarters
+  ?*shore* = 300        ; grounding avoidance: a zone proposal that is open water
+  ?*shore-open* = 290   ; grounding avoidance: turn to the open side (ray-cast clear ranges)
+  ?*hold* = 250         ; stand-on vessel keeps her course and speed (Rule 17 a i)
+  ?*zone* = 200         ; zone or box rules acting on their own
+  ?*resume* = 150       ; back to the course or goal held before an encounter
+  ?*transit* = 100      ; mission: steer for the goal, slow down and stop there
+  ?*select* = -1000)    ; ood-select-intent: after every other rule
+
+;;; ---------------------------------------------------------------- time
+(defglobal ?*now* = 0.0)          ; s, simulation time of this decision cycle (set by Python)
+
+;;; ---------------------------------------------------------------- tunable numbers
+;;; Defaults mirror oodsim.ood.params.DEFAULT_PARAMS; Python redefines every one of these when
+;;; the engine starts (before the rule files), so a user rule file loaded later can override.
+(defglobal
+  ?*act-range* = 12000.0      ; yd: contacts farther than this are not assessed for risk
+  ?*cpa-risk* = 2000.0        ; yd: CPA under this, TCPA in [0, tcpa-act) = risk of collision
+  ?*tcpa-act* = 900.0         ; s: act on a risk when TCPA is under this
+  ?*cpa-danger* = 800.0       ; yd: close quarters: slow down, stand-on vessel acts
+  ?*tcpa-danger* = 300.0      ; s: close quarters when TCPA is under this
+  ?*tcpa-stand-on* = 420.0    ; s: stand-on vessel acts alone when CPA < cpa-risk and TCPA < this
+  ?*clear-range* = 2500.0     ; yd: past CPA (TCPA < 0) and farther than this = clear
+  ?*no-intercept* = 1.0e8     ; yd: intercept-range at or over this = no intercept fwd of both beams
+  ?*meet-sector* = 10.0       ; deg: half-width of the head-on sector (bearing and target angle)
+  ?*stern-sector* = 112.5     ; deg rel: 112.5-247.5 is the stern sector (22.5 abaft the beam)
+  ?*alter* = 30.0             ; deg: smallest alteration (Rule 8, readily apparent; the seed's 30)
+  ?*alter-step* = 15.0        ; deg: further alteration when the first does not clear
+  ?*alter-max* = 120.0        ; deg: largest alteration from the base course
+  ?*stand-on-alter* = 60.0    ; deg to starboard when the stand-on vessel acts alone
+  ?*slow-factor* = 0.5        ; fraction of base speed at close quarters
+  ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
+  ?*gnct-factor* = 1.5        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
+  ?*gnct-min* = 600.0         ; yd
+  ?*shore-bow-factor* = 0.5   ; shore fwd of the beam nearer than this * gnct also counts as near
+  ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
+  ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
+  ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
+  ?*beacon-d-from* = 340.0    ; deg true: headings from here ...
+  ?*beacon-d-to* = 160.0      ; ... to here steer at beacon D in zones IV-V, else beacon F
+  ?*goal-tolerance* = 2.0     ; deg: steer for the goal when off its bearing by more than this
+  ?*goal-slow-range* = 2000.0 ; yd: slow down inside this range of the goal
+  ?*goal-slow-speed* = 5.0    ; kt
+  ?*goal-arrive* = 200.0)     ; yd: stop inside this range of the goal
+
+;;; ---------------------------------------------------------------- facts in (Python owns)
+(deftemplate ship "A surface ship this cycle."
+  (slot id (type SYMBOL))                      ; e.g. CG-52
+  (slot class (type SYMBOL) (default OTHER))   ; CG, CV, AOR, ...
+  (slot x (type FLOAT) (default 0.0))          ; yd east
+  (slot y (type FLOAT) (default 0.0))          ; yd north
+  (slot heading (type FLOAT) (default 0.0))    ; deg true
+  (slot speed (type FLOAT) (default 0.0))      ; kt through the water
+  (slot ordered-heading (type FLOAT) (default 0.0))   ; deg true, the helmsman's order
+  (slot ordered-speed (type FLOAT) (default 0.0))     ; kt, the engine order
+  (slot max-speed (type FLOAT) (default 30.0))        ; kt
+  (slot length (type FLOAT) (default 180.0))          ; yd
+  (slot tactical-diameter (type FLOAT) (default 1000.0)) ; yd, at standard rudder
+  (slot has-goal (type SYMBOL) (allowed-symbols no yes) (default no))
+  (slot goal-x (type FLOAT) (default 0.0))            ; yd east
+  (slot goal-y (type FLOAT) (default 0.0))            ; yd north
+  (slot goal-bearing (type FLOAT) (default 0.0))      ; deg true from the ship to the goal
+  (slot goal-range (type FLOAT) (default 1.0e9)))     ; yd
+
+(deftemplate contact "Another ship seen from own ship (one fact per ordered pair in range)."
+  (slot own (type SYMBOL))
+  (slot other (type SYMBOL))
+  (slot range (type FLOAT))                    ; yd
+  (slot true-bearing (type FLOAT))             ; deg true, own -> other
+  (slot rel-bearing (type FLOAT))              ; deg relative to own heading, 0-180 starboard
+  (slot target-angle (type FLOAT))             ; deg: own ship's relative bearing seen from other
+  (slot cpa (type FLOAT))                      ; yd, closest point of approach
+  (slot tcpa (type FLOAT))                     ; s to CPA; negative = opening (CPA is past)
+  (slot intercept-range (type FLOAT) (default 1.0e9)) ; yd to the course-line crossing when it
+                                               ; lies forward of both beams, else 1e9 (seed)
+  (slot other-heading (type FLOAT))            ; deg true
+  (slot other-speed (type FLOAT))              ; kt
+  (slot other-class (type SYMBOL) (default OTHER)))
+
+(deftemplate shore "Shoreline hazards around own ship (lake world)."
+  (slot own (type SYMBOL))
+  (slot ahead-range (type FLOAT) (default 1.0e9))  ; yd along the heading to the first shore
+                                                   ; crossing within look-ahead, else 1e9
+  (slot fwd-range (type FLOAT) (default 1.0e9))    ; yd to the nearest shore point forward of the
+                                                   ; beam (seed: 080-280 rel dropped)
+  (slot fwd-rel-bearing (type FLOAT) (default 0.0)) ; deg relative of that point
+  (slot clear-port-90 (type FLOAT) (default 1.0e9)) ; yd of open water on the ray at 270 rel
+  (slot clear-port-60 (type FLOAT) (default 1.0e9)) ; ... at 300 rel
+  (slot clear-port-30 (type FLOAT) (default 1.0e9)) ; ... at 330 rel
+  (slot clear-stbd-30 (type FLOAT) (default 1.0e9)) ; ... at 030 rel
+  (slot clear-stbd-60 (type FLOAT) (default 1.0e9)) ; ... at 060 rel
+  (slot clear-stbd-90 (type FLOAT) (default 1.0e9)) ; ... at 090 rel
+  (slot nearest-range (type FLOAT) (default 1.0e9))) ; yd to the nearest shore in any direction
+
+(deftemplate zone "The lake maneuvering zone own ship is in."
+  (slot own (type SYMBOL))
+  (slot name (type SYMBOL) (allowed-symbols none I II III IV V) (default none))
+  (slot center-rel-bearing (type FLOAT) (default 0.0)) ; deg, signed (-180..180, + = starboard)
+                                                       ; to the zone's centre
+  (slot beacon-d-true-bearing (type FLOAT) (default 0.0)) ; deg true to beacon D
+  (slot beacon-f-true-bearing (type FLOAT) (default 0.0))) ; deg true to beacon F
+
+(deftemplate command "A pending user command (viewer or scenario); rules retract what they handle."
+  (slot entity (type SYMBOL))                 ; who is ordered, e.g. HELO-1 or CG-52
+  (slot order (type SYMBOL))                  ; helo: land | hover | launch; ship: fire
+  (slot on (type SYMBOL) (default nil))       ; the ship or target it refers to
+  (slot t (type FLOAT) (default 0.0)))        ; s, when it was given
+
+;;; ---------------------------------------------------------------- conclusions and memory (rules own)
+(deftemplate risk "Risk of collision with a contact this cycle (logical: lives with the contact)."
+  (slot own (type SYMBOL)) (slot other (type SYMBOL)))
+
+(deftemplate encounter "A COLREG encounter remembered across cycles until the contact is clear."
+  (slot own (type SYMBOL))
+  (slot other (type SYMBOL))
+  (slot situation (type SYMBOL)
+        (allowed-symbols meeting crossing overtaking overtaken close-quarters))
+  (slot role (type SYMBOL) (allowed-symbols give-way stand-on))
+  (slot action (type SYMBOL) (allowed-symbols steer hold))  ; hold = stand on
+  (slot base-heading (type FLOAT))            ; deg true: ordered heading when it began
+  (slot base-speed (type FLOAT))              ; kt: ordered speed when it began
+  (slot course (type FLOAT))                  ; deg true: the avoiding course
+  (slot speed (type FLOAT))                   ; kt: the avoiding speed
+  (slot alter (type FLOAT) (default 0.0))     ; deg: course - base-heading, to starboard
+  (slot since (type FLOAT) (default 0.0))     ; s
+  (slot state (type SYMBOL) (allowed-symbols active clear) (default active))
+  (slot intent (type STRING) (default ""))    ; e.g. "give way"
+  (slot aim (type STRING) (default ""))       ; e.g. "to pass astern"
+  (multislot rules (type SYMBOL)))            ; rules that shaped it, first = the classifier
+
+(deftemplate resume "After an encounter: go back to this course and speed (or the goal)."
+  (slot own (type SYMBOL))
+  (slot heading (type FLOAT))                 ; deg true
+  (slot speed (type FLOAT))                   ; kt
+  (slot other (type SYMBOL))                  ; the contact that is clear
+  (slot course (type SYMBOL) (allowed-symbols yes no) (default yes)) ; no = only the speed
+  (slot since (type FLOAT) (default 0.0)))
+
+(deftemplate shore-near "Shore closer than get-no-closer-than (logical)."
+  (slot own (type SYMBOL))
+  (slot range (type FLOAT))                   ; yd: the range that triggered it
+  (slot limit (type FLOAT))                   ; yd: get-no-closer-than for this ship
+  (slot how (type SYMBOL) (allowed-symbols ahead bow))
+  (slot rule (type SYMBOL)))                  ; the rule that raised it
+
+(deftemplate proposal "Where a zone rule would turn when the shore is near (logical)."
+  (slot own (type SYMBOL))
+  (slot heading (type FLOAT))                 ; deg true
+  (slot turn (type FLOAT))                    ; deg signed, + = starboard (heading - own heading)
+  (slot trusted (type SYMBOL) (allowed-symbols no yes) (default no)) ; channel beacons: yes
+  (slot rule (type SYMBOL))
+  (slot why (type STRING) (default "")))
+
+(deftemplate arrived "Own ship reached this goal."
+  (slot own (type SYMBOL)) (slot goal-x (type FLOAT)) (slot goal-y (type FLOAT)))
+
+;;; ---------------------------------------------------------------- orders out
+(deftemplate intent "A concern that wants the helm (logical); the highest level per ship wins."
+  (slot own (type SYMBOL))
+  (slot level (type INTEGER))                 ; one of the priority globals above
+  (slot rank (type FLOAT) (default 0.0))      ; tie-break within a level, smaller first (CPA, yd)
+  (slot heading (type FLOAT) (default -1.0))  ; deg true; -1 = keep the ordered heading
+  (slot speed (type FLOAT) (default -1.0))    ; kt; -1 = keep the ordered speed
+  (multislot rules (type SYMBOL))
+  (slot why (type STRING) (default "")))
+
+(deftemplate order "At most one per ship per cycle; Python reads and retracts it."
+  (slot ship (type SYMBOL))
+  (slot heading (type FLOAT) (default -1.0))  ; deg true; -1 = keep the ordered heading
+  (slot speed (type FLOAT) (default -1.0))    ; kt; -1 = keep the ordered speed
+  (slot priority (type INTEGER) (default 0))  ; when several: highest wins, then first asserted
+  (slot rule (type SYMBOL) (default nil))     ; convenience for one-rule orders
+  (multislot rules (type SYMBOL))             ; rules that fired for it
+  (slot why (type STRING) (default "")))      ; one line, with the numbers
+
+;;; ---------------------------------------------------------------- helpers (no trigonometry)
+(deffunction norm360 "Degrees to [0, 360)."
+  (?a)
+  (bind ?r (mod ?a 360.0))
+  (if (< ?r 0.0) then (bind ?r (+ ?r 360.0)))
+  (if (>= ?r 360.0) then 0.0 else ?r))
+
+(deffunction norm180 "Degrees to [-180, 180): signed, + = clockwise/starboard."
+  (?a)
+  (- (norm360 (+ ?a 180.0)) 180.0))
+
+(deffunction angle-diff "Short-way turn from ?from to ?to, deg signed."
+  (?to ?from)
+  (norm180 (- ?to ?from)))
+
+(deffunction in-sector "TRUE if ?a lies clockwise from ?from to ?to (deg)."
+  (?a ?from ?to)
+  (bind ?a (norm360 ?a)) (bind ?from (norm360 ?from)) (bind ?to (norm360 ?to))
+  (if (<= ?from ?to) then (and (>= ?a ?from) (<= ?a ?to))
+   else (or (>= ?a ?from) (<= ?a ?to))))
+
+(deffunction near-ahead "TRUE if relative bearing ?rel is within +-?half of the bow."
+  (?rel ?half)
+  (<= (abs (norm180 ?rel)) ?half))
+
+(deffunction turn-dir "+1 turning to starboard, -1 to port, 0 steady."
+  (?heading ?ordered)
+  (bind ?d (angle-diff ?ordered ?heading))
+  (if (> ?d ?*turn-settle*) then 1 else (if (< ?d (- 0 ?*turn-settle*)) then -1 else 0)))
+
+(deffunction sign "+1, -1 or 0."
+  (?x) (if (> ?x 0) then 1 else (if (< ?x 0) then -1 else 0)))
+
+(deffunction gnct "Get-no-closer-than distance (yd) for a ship of tactical diameter ?td."
+  (?td)
+  (max ?*gnct-min* (* ?*gnct-factor* ?td)))
+
+(deffunction starboard-course "?target if it is a starboard alteration of
+  alter..alter-max from ?base, else the nearest of those limits (deg true)."
+  (?base ?target)
+  (bind ?d (norm360 (- ?target ?base)))
+  (if (or (< ?d ?*alter*) (> ?d 270.0)) then (bind ?d ?*alter*))
+  (if (> ?d ?*alter-max*) then (bind ?d ?*alter-max*))
+  (norm360 (+ ?base ?d)))
+
+(deffunction open-side-turn "Signed turn (deg) toward
+  the side with more open water: the smallest of 30/60/90 whose ray is clear beyond ?need."
+  (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
+  (bind ?side (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1))
+  (if (> ?side 0)
+   then (if (>= ?s30 ?need) then 30.0 else (if (>= ?s60 ?need) then 60.0 else 90.0))
+   else (if (>= ?p30 ?need) then -30.0 else (if (>= ?p60 ?need) then -60.0 else -90.0))))
+
+(deffunction fmt-yd "Yards as an integer with thousands separators: 3,200."
+  (?yd)
+  (bind ?n (integer (round ?yd)))
+  (if (< ?n 0) then (return (str-cat "-" (fmt-yd (- 0 ?n)))))
+  (if (< ?n 1000) then (return (str-cat ?n)))
+  (str-cat (fmt-yd (div ?n 1000)) "," (format nil "%03d" (mod ?n 1000))))
+
+(deffunction fmt-deg "Degrees as three digits: 045."
+  (?d)
+  (format nil "%03d" (mod (integer (round (norm360 ?d))) 360)))
+
+(deffunction fmt-min "Seconds as minutes with one decimal: 6.1."
+  (?s) (format nil "%.1f" (/ ?s 60.0)))
+
+(deffunction fmt-kt "Knots with one decimal."
+  (?k) (format nil "%.1f" ?k))
+
+(deffunction add-rule "The rule list ?rules with ?r appended once."
+  (?rules ?r) (if (member$ ?r ?rules) then ?rules else (create$ ?rules ?r)))
+
+(deffunction steer-or-keep "?target, unless the ship is already turning toward it or her
+  ordered heading is within goal-tolerance of it: then the ordered heading (no new order)."
+  (?heading ?ordered ?target)
+  (bind ?dir (turn-dir ?heading ?ordered))
+  (if (and (<> ?dir 0) (= ?dir (sign (angle-diff ?target ?heading)))) then (return ?ordered))
+  (if (<= (abs (angle-diff ?target ?ordered)) ?*goal-tolerance*) then ?ordered else (norm360 ?target)))
+
+(deffunction ood-take-orders "Every order as one flat list (ship heading speed priority rule
+  n-rules rules... why), retracted: Python reads them in one call."
+  ()
+  (bind ?out (create$))
+  (do-for-all-facts ((?f order)) TRUE
+    (bind ?out (create$ ?out ?f:ship ?f:heading ?f:speed ?f:priority ?f:rule
+                        (length$ ?f:rules) ?f:rules ?f:why))
+    (retract ?f))
+  ?out)
+
+;;; ---------------------------------------------------------------- the one order per ship
+(defrule ood-select-intent
+  "The highest intent (then the smallest rank) of each ship becomes its order."
+  (declare (salience ?*select*))
+  (intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s) (rules $?r) (why ?w))
+  (not (intent (own ?o) (level ?l2&:(> ?l2 ?l))))
+  (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k))))
+  =>
+  (assert (order (ship ?o) (heading ?h) (speed ?s) (priority ?l) (rules ?r) (why ?w))))

@@ -1,0 +1,45 @@
+;;; zones.clp -- the lake's maneuvering zones: where to turn when the shore is near.
+;;;
+;;; Zone rules assert a `proposal` (logical on shore-near); shoreline.clp decides whether to take
+;;; it.  Zones I-III (open water): heading + centre relative bearing / zone-divisor (the seed's
+;;; deliberately partial turn).  Zones IV-V (the channel): steer straight at a beacon, D when the
+;;; heading is in beacon-d-from..beacon-d-to (340-160), else F.  Priority ?*zone* is free for
+;;; zone or box rules that act on their own.
+
+(defrule zone-open-water-propose-centre
+  "Zones I-III: turn a third (zone-divisor) of the way toward the zone's centre."
+  (declare (salience ?*assess*))
+  (logical (shore-near (own ?o))
+           (zone (own ?o) (name ?z&I|II|III) (center-rel-bearing ?rb))
+           (ship (id ?o) (heading ?h)))
+  =>
+  (bind ?tu (/ (norm180 ?rb) ?*zone-divisor*))
+  (assert (proposal (own ?o) (heading (norm360 (+ ?h ?tu))) (turn ?tu) (trusted no)
+                    (rule zone-open-water-propose-centre)
+                    (why (format nil "zone %s centre %s° rel, turn %d° %s" ?z (fmt-deg ?rb)
+                                 (integer (round (abs ?tu)))
+                                 (if (>= ?tu 0.0) then "right" else "left"))))))
+
+(defrule zone-channel-propose-beacon-d
+  "Zones IV-V, heading from beacon-d-from to beacon-d-to (340-160): steer at beacon D."
+  (declare (salience ?*assess*))
+  (logical (shore-near (own ?o))
+           (zone (own ?o) (name ?z&IV|V) (beacon-d-true-bearing ?bd))
+           (ship (id ?o) (heading ?h&:(in-sector ?h ?*beacon-d-from* ?*beacon-d-to*))))
+  =>
+  (assert (proposal (own ?o) (heading (norm360 ?bd)) (turn (angle-diff ?bd ?h)) (trusted yes)
+                    (rule zone-channel-propose-beacon-d)
+                    (why (format nil "zone %s channel, heading %s → beacon D bears %s" ?z
+                                 (fmt-deg ?h) (fmt-deg ?bd))))))
+
+(defrule zone-channel-propose-beacon-f
+  "Zones IV-V, any other heading: steer at beacon F."
+  (declare (salience ?*assess*))
+  (logical (shore-near (own ?o))
+           (zone (own ?o) (name ?z&IV|V) (beacon-f-true-bearing ?bf))
+           (ship (id ?o) (heading ?h&:(not (in-sector ?h ?*beacon-d-from* ?*beacon-d-to*)))))
+  =>
+  (assert (proposal (own ?o) (heading (norm360 ?bf)) (turn (angle-diff ?bf ?h)) (trusted yes)
+                    (rule zone-channel-propose-beacon-f)
+                    (why (format nil "zone %s channel, heading %s → beacon F bears %s" ?z
+                                 (fmt-deg ?h) (fmt-deg ?bf))))))
