@@ -102,8 +102,9 @@ def test_record_then_replay_keeps_bytes_and_timing(tmp_path):
     (["replay", __file__, "--rate", "0"], "--rate"),
     (["record", "/nonexistent/dir/x.pcap", "--duration", "0"], "cannot write"),
 ])
-def test_bad_input_is_one_line_and_exit_2(args, needle):
-    got = subprocess.run(CLI + args, capture_output=True, text=True, timeout=30)
-    assert got.returncode == 2
-    lines = got.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("oodsim: error:") and needle in lines[0], got.stderr
+def test_bad_input_is_one_line_and_exit_2(args, needle, capsys):
+    from oodsim.cli import main
+
+    assert main(["dis"] + args) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("oodsim: error:") and needle in lines[0], lines

@@ -1,5 +1,6 @@
 """Receiver: remote tracks in our frame, own/other-exercise filtering, timeouts, port sharing, multicast."""
 
+import json
 import socket
 import time
 
@@ -142,3 +143,49 @@ def test_fire_target_can_be_a_remote_entity():
             wait_for(watcher, 1.0, 2)
             ((_, fire),) = watcher.events()
             assert fire.target_id == enemy.entity_id("AIR-1") == EntityId(2, 50, 1)
+
+
+def test_two_processes_see_each_others_ships_not_their_own():
+    """Two processes, each a DisLink owning one ship on a head-on course: each sees exactly the other's."""
+    import subprocess
+    import sys
+
+    from oodsim.dis.link import DisLink
+
+    port = free_port()
+    child = f"""
+import time, json
+from oodsim import geo, units
+from oodsim.dis.link import DisLink
+f = geo.Frame(36.6, -121.9)
+seen = set()
+with DisLink(f, port={port}, application=202) as link:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 6.0:  # > one 5 s heartbeat: a late joiner hears everyone
+        t = time.monotonic() - t0
+        r = link.step(t, ["CV-63"], ["CV"], 0.0, 10000.0 - units.kts_to_yds(20.0) * t, 0.0, 180.0, 20.0)
+        seen.update(r.ids)
+        time.sleep(0.05)
+print(json.dumps(sorted(seen)))
+"""
+    proc = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen = set()
+    ys = []
+    with DisLink(FRAME, port=port, application=101) as link:
+        t0 = time.monotonic()
+        while proc.poll() is None and time.monotonic() - t0 < 20:
+            t = time.monotonic() - t0
+            r = link.step(t, ["CG-52"], ["CG"], 0.0, units.kts_to_yds(15.0) * t, 0.0, 0.0, 15.0)
+            seen.update(r.ids)
+            if "CV-63" in r.ids:
+                ys.append((t, r.y[r.ids.index("CV-63")]))
+            time.sleep(0.05)
+        summary = link.summary()
+    out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert json.loads(out) == ["CG-52"]
+    assert seen == {"CV-63"}
+    assert summary["received"]["own"] > 0  # our own broadcasts came back and were ignored
+    # the remote carrier closes at 20 kts (dead-reckoned between its PDUs)
+    assert ys[-1][1] < ys[0][1]
+    assert summary["drops"] == {"truncated": 0, "malformed": 0, "unknown_type": 0, "oversized": 0}
