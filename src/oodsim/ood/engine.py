@@ -23,9 +23,8 @@ from .params import clips_global, merge_params, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
     from clips._clips import ffi as _ffi, lib as _lib
-    from clips.common import environment_modifier as _environment_modifier
 except ImportError:  # pragma: no cover - other clipspy layouts fall back to modify_slots
-    _ffi = _lib = _environment_modifier = None
+    _ffi = _lib = None
 
 # clipspy 1.0.6's Fact.__del__ calls ReleaseFact(env, fact) on a one-argument C function; the
 # TypeError is swallowed, so a wrapped fact is never released and leaks once retracted (CLIPS
@@ -121,7 +120,8 @@ class _FactTable:
 
     def __init__(self, eng: "OODEngine", template: str, key_slots: tuple[str, ...],
                  num_slots: tuple[str, ...], sym_slots: tuple[str, ...], angle_slots: set[str]):
-        self.eng = eng
+        self.cenv = eng._cenv if eng._fast else None
+        self.val = eng._val if eng._fast else None
         self.tpl = eng.env.find_template(template)
         self.key_slots = key_slots
         self.num_slots = num_slots
@@ -131,6 +131,9 @@ class _FactTable:
         self.tol = np.array([eng.resolution.get(s, 0.0) for s in num_slots], dtype=float)
         self.ang = np.array([s in angle_slots for s in num_slots], dtype=bool)
         self.any_ang = bool(self.ang.any())
+        # One FactModifier per template: CLIPS 6.4's FMSetFact miscounts memory when one modifier
+        # switches between templates with different slot counts (clipspy shares one per env).
+        self.mod = _lib.CreateFactModifier(eng._cenv, _ffi.NULL) if eng._fast else None
         self.clear()
 
     def clear(self):
@@ -140,6 +143,12 @@ class _FactTable:
         self.facts: list = []
         self.last = np.zeros((0, len(self.num_slots)))
         self.last_sym = np.empty((0, len(self.sym_slots)), dtype=object)
+
+    def dispose(self):
+        """Free the fact modifier (before the environment goes)."""
+        if self.mod is not None:
+            _lib.FMDispose(self.mod)
+            self.mod = None
 
     def retract_all(self):
         for f in self.facts:
@@ -175,12 +184,29 @@ class _FactTable:
         for r, row in zip(rows.tolist(), vals):
             cols = np.flatnonzero(ch[r]).tolist()
             scols = np.flatnonzero(chs[r]).tolist() if chs is not None else []
-            self.eng._modify(self.facts[r], [(self.num_b[c], row[c]) for c in cols],
+            self._modify(self.facts[r], [(self.num_b[c], row[c]) for c in cols],
                              [(self.sym_b[c], sym[r, c]) for c in scols])
         self.last[ch] = num[ch]
         if chs is not None:
             self.last_sym[chs] = sym[chs]
         return int(rows.size)
+
+    def _modify(self, fact, nums: list[tuple[bytes, float]], syms: list[tuple[bytes, str]]):
+        if self.mod is None:
+            slots = {k.decode(): float(v) for k, v in nums}
+            slots.update({k.decode(): clips.Symbol(v) for k, v in syms})
+            fact.modify_slots(**slots)
+            return
+        lib, val, env, mod = _lib, self.val, self.cenv, self.mod
+        lib.FMSetFact(mod, fact._fact)
+        for name, v in nums:
+            val.floatValue = lib.CreateFloat(env, v)
+            lib.FMPutSlot(mod, name, val)
+        for name, v in syms:
+            val.lexemeValue = lib.CreateSymbol(env, str(v).encode())
+            lib.FMPutSlot(mod, name, val)
+        if lib.FMModify(mod) == _ffi.NULL:
+            raise RuntimeError(f"CLIPS could not modify {fact}")
 
     def _rekey(self, keys: list[tuple], num: np.ndarray, sym: np.ndarray):
         old = {k: i for i, k in enumerate(self.keys)}
@@ -255,6 +281,10 @@ class OODEngine:
         for p in extra_rule_files:
             self._load(Path(p), str(p))
         self.env.reset()
+        self._fast = _lib is not None
+        if self._fast:
+            self._cenv = self.env._env
+            self._val = _ffi.new("CLIPSValue *")
         self._now = self.env.find_global("now")
         self._order_tpl = self.env.find_template("order")
         self._cmd_tpl = self.env.find_template("command")
@@ -273,11 +303,7 @@ class OODEngine:
             "center-rel-bearing", "beacon-d-true-bearing", "beacon-f-true-bearing"), ("name",),
             {"center-rel-bearing", "beacon-d-true-bearing", "beacon-f-true-bearing"})
         self._tables = (self._ships, self._contacts, self._shore, self._zones)
-        self._mod = None
-        if _lib is not None:
-            self._cenv = self.env._env
-            self._mod = _environment_modifier(self._cenv, "fact")
-            self._val = _ffi.new("CLIPSValue *")
+        self._ood = None
         self.cycles = 0
         self.rule_firings = 0  # cumulative
         self.last_firings = 0
@@ -331,23 +357,6 @@ class OODEngine:
         self._load(Path(path), str(path))
 
     # ------------------------------------------------------------------ writing facts
-    def _modify(self, fact, nums: list[tuple[bytes, float]], syms: list[tuple[bytes, str]]):
-        if self._mod is None:
-            slots = {k.decode(): float(v) for k, v in nums}
-            slots.update({k.decode(): clips.Symbol(v) for k, v in syms})
-            fact.modify_slots(**slots)
-            return
-        lib, val, env, mod = _lib, self._val, self._cenv, self._mod
-        lib.FMSetFact(mod, fact._fact)
-        for name, v in nums:
-            val.floatValue = lib.CreateFloat(env, v)
-            lib.FMPutSlot(mod, name, val)
-        for name, v in syms:
-            val.lexemeValue = lib.CreateSymbol(env, str(v).encode())
-            lib.FMPutSlot(mod, name, val)
-        if lib.FMModify(mod) == _ffi.NULL:
-            raise RuntimeError(f"CLIPS could not modify {fact}")
-
     def _ship_arrays(self, ships: Mapping) -> tuple[list[str], np.ndarray, np.ndarray]:
         ids = [str(i) for i in ships["id"]]
         n = len(ids)
@@ -387,6 +396,13 @@ class OODEngine:
                 if not _ID_RE.match(i):
                     raise UserError(f"entity id {i!r}: must be one word without spaces, quotes or ()&|<~;?$")
         written = self._ships.sync(idt, lambda: [(i,) for i in ids], snum, ssym)
+        ood = _col(ships, "ood", n, True, bool)
+        self._ood = None if ood.all() else {i for i, k in zip(ids, ood) if k}
+        if self._ood is not None:  # only OOD-driven ships look: no contacts/shore/zone for others
+            contacts = self._subset(contacts, ood[np.asarray(contacts["own"], dtype=np.int64)]) \
+                if contacts is not None and len(contacts.get("own", ())) else contacts
+            shore = None if shore is None else {**shore, "valid": _col(shore, "valid", n, True, bool) & ood}
+            zones = None if zones is None else {**zones, "valid": _col(zones, "valid", n, True, bool) & ood}
 
         if contacts is None or len(contacts.get("own", ())) == 0:
             if self._contacts.facts:
@@ -415,6 +431,13 @@ class OODEngine:
         written += self._sync_per_ship(self._zones, zones, ids, idt, self._zone_arrays)
         self.facts_written += written
         return ids, snum
+
+    @staticmethod
+    def _subset(d: Mapping, keep: np.ndarray) -> dict:
+        """Rows `keep` of a dict of equal-length arrays (scalars and None pass through)."""
+        m = keep.shape[0]
+        return {k: (np.asarray(v)[keep] if v is not None and np.ndim(v) and len(v) == m else v)
+                for k, v in d.items()}
 
     def _sync_per_ship(self, table, data, ids, idt, build) -> int:
         if data is None:
@@ -496,6 +519,8 @@ class OODEngine:
         index = {s: i for i, s in enumerate(ids)}
         out = []
         for ship, (pri, hdg, spd, rules, why) in best.items():
+            if self._ood is not None and ship not in self._ood:
+                continue  # a ship on "fixed" behaviour takes no orders
             i = index.get(ship)
             ph, ps = (float(snum[i, 4]), float(snum[i, 5])) if i is not None else (math.nan, math.nan)
             hdg = ph if hdg < 0.0 else hdg % 360.0
@@ -534,6 +559,18 @@ class OODEngine:
         """What rules printed to stdout since the last call."""
         out, self._cap.output[:] = "".join(self._cap.output), []
         return out.splitlines()
+
+    def close(self):
+        """Release what we hold in the CLIPS environment (called when the engine is collected)."""
+        for tbl in getattr(self, "_tables", ()):
+            tbl.dispose()
+        self._tables = ()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # pragma: no cover - interpreter shutdown
+            pass
 
     def reset(self):
         """Back to the loaded rules with no facts and no memory."""

@@ -25,6 +25,8 @@ DEFAULT_PARAMS: dict[str, float] = {
     "alter_step": 15.0,  # deg: further alteration when the first does not clear
     "alter_max": 120.0,  # deg: largest alteration from the base course
     "stand_on_alter": 60.0,  # deg: the stand-on vessel's turn when she acts alone
+    "not_acting_turn": 10.0,  # deg: a give-way vessel that turned less than this ...
+    "not_acting_speed": 2.0,  # kt: ... and changed speed less than this is not keeping clear
     "slow_factor": 0.5,  # fraction of base speed at close quarters
     "turn_settle": 5.0,  # deg: within this of the ordered heading = turn finished
     # shoreline.clp / zones.clp

@@ -14,6 +14,11 @@
   (if (< ?spd (- ?bs 0.05)) then (bind ?w (str-cat ?w ", slow to " (fmt-kt ?spd) " kt")))
   ?w)
 
+(deffunction not-acting "TRUE if the other ship has changed course by less than not-acting-turn
+  and speed by less than not-acting-speed since the encounter began."
+  (?h0 ?s0 ?h ?s)
+  (and (< (abs (angle-diff ?h ?h0)) ?*not-acting-turn*) (< (abs (- ?s ?s0)) ?*not-acting-speed*)))
+
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
   "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
@@ -62,14 +67,14 @@
   "Being overtaken (Rules 13, 17): the other is in own stern sector and closing; stand on."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c)
+  (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs)
            (rel-bearing ?rb&:(in-sector ?rb ?*stern-sector* (- 360.0 ?*stern-sector*)))
            (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation overtaken) (role stand-on) (action hold)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course ?oh) (since ?*now*)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
                      (intent "being overtaken, stand on") (aim "")
                      (rules colreg-overtaken-detect))))
 
@@ -98,7 +103,7 @@
    stand on (keep course and speed)."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
+  (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
            (rel-bearing ?rb&:(in-sector ?rb (- 360.0 ?*stern-sector*) 360.0))
            (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
@@ -107,7 +112,7 @@
   (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation crossing) (role stand-on) (action hold)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course ?oh) (since ?*now*)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
                      (intent "stand on") (aim "")
                      (rules colreg-crossing-port-stand-on))))
 
@@ -128,12 +133,15 @@
 
 ;;; ---------------------------------------------------------------- adjust the encounter
 (defrule colreg-stand-on-act-starboard
-  "Rule 17 a ii, c: the give-way vessel is not keeping clear (CPA under cpa-risk, TCPA under
-   tcpa-stand-on); act alone, to starboard -- never to port for a vessel on own port side."
+  "Rule 17 a ii, b, c: the give-way vessel is not keeping clear (she has not changed course or
+   speed, CPA still under cpa-risk, TCPA under tcpa-stand-on; or close quarters): act alone, to
+   starboard -- never to port for a vessel on own port side."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh) (rules $?r))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(>= ?rb 180.0))
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
+                   (other-heading ?xh0) (other-speed ?xs0) (rules $?r))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(>= ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  (test (or (not-acting ?xh0 ?xs0 ?xh ?xs) (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
   =>
   (modify ?e (action steer) (course (norm360 (+ ?bh ?*stand-on-alter*))) (alter ?*stand-on-alter*)
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
@@ -143,9 +151,11 @@
   "Rule 17 a ii: as above for a vessel on own starboard side (being overtaken from the starboard
    quarter): turn away from her, to port."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh) (rules $?r))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(< ?rb 180.0))
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
+                   (other-heading ?xh0) (other-speed ?xs0) (rules $?r))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(< ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  (test (or (not-acting ?xh0 ?xs0 ?xh ?xs) (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
   =>
   (modify ?e (action steer) (course (norm360 (- ?bh ?*stand-on-alter*))) (alter (- 0.0 ?*stand-on-alter*))
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")

@@ -43,6 +43,8 @@
   ?*alter-step* = 15.0        ; deg: further alteration when the first does not clear
   ?*alter-max* = 120.0        ; deg: largest alteration from the base course
   ?*stand-on-alter* = 60.0    ; deg to starboard when the stand-on vessel acts alone
+  ?*not-acting-turn* = 10.0   ; deg: give-way vessel that changed course less than this ...
+  ?*not-acting-speed* = 2.0   ; kt: ... and speed less than this is not keeping clear
   ?*slow-factor* = 0.5        ; fraction of base speed at close quarters
   ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
   ?*gnct-factor* = 1.5        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
@@ -134,6 +136,8 @@
   (slot action (type SYMBOL) (allowed-symbols steer hold))  ; hold = stand on
   (slot base-heading (type FLOAT))            ; deg true: ordered heading when it began
   (slot base-speed (type FLOAT))              ; kt: ordered speed when it began
+  (slot other-heading (type FLOAT) (default 0.0)) ; deg true: the other's heading when it began
+  (slot other-speed (type FLOAT) (default 0.0))   ; kt: the other's speed when it began
   (slot course (type FLOAT))                  ; deg true: the avoiding course
   (slot speed (type FLOAT))                   ; kt: the avoiding speed
   (slot alter (type FLOAT) (default 0.0))     ; deg: course - base-heading, to starboard
