@@ -85,14 +85,14 @@ def _dcm_close(h1, p1, r1, h2, p2, r2):
 @settings(max_examples=80, deadline=None)
 @given(lon=lon_s, h=st.floats(0.0, 359.999), p=st.floats(-85.0, 85.0), r=st.floats(-179.0, 179.0))
 def test_hpr_euler_round_trip(lat, lon, h, p, r):
-    """heading/pitch/roll -> psi/theta/phi -> heading/pitch/roll: the same rotation (DCM within 1e-9), the
-    same angles within 1e-5 deg (float64 asin near the ECEF gimbal lock, e.g. heading north on the equator)."""
+    """heading/pitch/roll -> psi/theta/phi -> heading/pitch/roll: the same rotation (DCM within 1e-12) and
+    angles within 1e-7 deg, also at the ECEF gimbal lock (level, heading north on the equator)."""
     psi, theta, phi = geo.hpr_to_euler(lat, lon, h, p, r)
     h2, p2, r2 = geo.euler_to_hpr(lat, lon, psi, theta, phi)
-    assert _dcm_close(h, p, r, h2, p2, r2) < 1e-9
-    assert abs(units.norm180(h2 - h)) < 1e-5
-    assert abs(p2 - p) < 1e-5
-    assert abs(units.norm180(r2 - r)) < 1e-5
+    assert _dcm_close(h, p, r, h2, p2, r2) < 1e-12
+    assert abs(units.norm180(h2 - h)) < 1e-7
+    assert abs(p2 - p) < 1e-7
+    assert abs(units.norm180(r2 - r)) < 1e-7
 
 
 @pytest.mark.parametrize("lat", LATS)

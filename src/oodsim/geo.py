@@ -100,9 +100,9 @@ def dcm_to_euler(c):
     At gimbal lock (|theta| = 90 deg) roll is set to 0 and the whole rotation goes into psi.
     """
     c = np.asarray(c, dtype=float)
-    s = np.clip(-c[..., 0, 2], -1.0, 1.0)
-    theta = np.arcsin(s)
-    lock = np.abs(s) > 1.0 - 1e-12
+    cth = np.hypot(c[..., 0, 0], c[..., 0, 1])  # cos(theta) >= 0; atan2 stays accurate near +-90 deg
+    theta = np.arctan2(-c[..., 0, 2], cth)
+    lock = cth < 1e-12
     psi = np.where(lock, np.arctan2(-c[..., 1, 0], c[..., 1, 1]), np.arctan2(c[..., 0, 1], c[..., 0, 0]))
     phi = np.where(lock, 0.0, np.arctan2(c[..., 1, 2], c[..., 2, 2]))
     return psi, theta, phi
