@@ -1,5 +1,6 @@
 """Hostile input: >= 100,000 mutated and random datagrams are counted and dropped, never a crash."""
 
+import functools
 import socket
 import struct
 import time
@@ -136,9 +137,12 @@ def test_well_framed_garbage_never_raises(pdu_type, body, exercise):
     """A correct header (type, family, length) over random body bytes: decoded or dropped, never raised."""
     length = 12 + len(body)
     data = struct.pack(">BBBBIHBB", 7, exercise, pdu_type, enums.FAMILY[pdu_type], 0, length, 0, 0) + body
-    rx = _RX
+    rx = _shared_receiver()
     rx.feed(data, 0.0)
     rx.snapshot(1.0)
 
 
-_RX = Receiver(FRAME, port=free_port(), site=1, application=1)
+@functools.cache
+def _shared_receiver():
+    """One receiver for all hypothesis examples (a socket per example would be slow)."""
+    return Receiver(FRAME, port=free_port(), site=1, application=1)

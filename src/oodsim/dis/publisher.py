@@ -197,6 +197,8 @@ class Publisher:
             self._sent_c[slot] = geo.euler_to_dcm(*(float(o) for o in pdu.orientation))
         return sent
 
+    publish = step  # the name the run loop may prefer
+
     def remove(self, t: float, our_id: str) -> bool:
         """Final Entity State PDU (deactivated appearance bit) for an entity that leaves; False if not live."""
         if our_id not in self._live:
