@@ -1,0 +1,160 @@
+"""The engine wrapper: loading, errors naming file and line, user overrides, params, orders out."""
+
+import re
+
+import numpy as np
+import pytest
+
+from oodsim.errors import UserError
+from oodsim.ood import DEFAULT_PARAMS, OODEngine, check_rule_files
+from oodsim.ood.engine import RULES_DIR, WORLD_RULE_FILES
+from test_ood_support import contacts, ships
+
+
+def meeting():
+    return ships(["A", "B"], [0, 0], [-5000, 5000], [0, 180], [15, 15])
+
+
+def write(tmp_path, text, name="user.clp"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_every_param_is_a_documented_global_in_templates():
+    text = (RULES_DIR / "templates.clp").read_text()
+    declared = {k: float(v) for k, v in re.findall(r"\?\*([a-z0-9-]+)\* = ([-0-9.e]+)\)? +;", text)}
+    for k, v in DEFAULT_PARAMS.items():
+        assert declared[k.replace("_", "-")] == v, k
+
+
+def test_rule_names_follow_concern_situation_action():
+    eng = OODEngine("lake")
+    prefix = {"collision.clp": "colreg-", "shoreline.clp": "shore-", "zones.clp": "zone-",
+              "transit.clp": "transit-", "templates.clp": "ood-"}
+    for name, fname in eng.rules():
+        assert name.startswith(prefix[fname]) and name.count("-") >= 2, (name, fname)
+    assert {f for _, f in eng.rules()} == {"templates.clp", *WORLD_RULE_FILES["lake"]}
+
+
+@pytest.mark.parametrize("body, line, words", [
+    ("(defrule my-bad-rule\n  (ship (id ?o) (colour red))\n  =>\n  (assert (x)))\n", 2, "colour"),
+    ("\n\n(defrule my-fn-rule (ship (id ?o)) => (no-such-function ?o))\n", 3, "no-such-function"),
+    ("(defrule my-syntax (ship (id ?o) =>\n", 1, "Syntax"),
+])
+def test_broken_rule_file_raises_user_error_naming_file_and_line(tmp_path, body, line, words):
+    p = write(tmp_path, "; a user file\n" + body)
+    with pytest.raises(UserError) as e:
+        OODEngine("lake", extra_rule_files=[p])
+    msg = str(e.value)
+    assert msg.startswith(f"{p}, line {line + 1}:"), msg
+    assert words in msg
+    assert "\n" not in msg
+
+
+def test_missing_rule_file_is_a_user_error(tmp_path):
+    with pytest.raises(UserError, match="not found"):
+        OODEngine("open", extra_rule_files=[tmp_path / "nope.clp"])
+
+
+def test_check_rule_files_reports_every_problem(tmp_path):
+    p = write(tmp_path, "(defrule a-b-c (ship (idd ?o)) => )\n(defrule d-e-f (zone (name XI)) => )\n"
+              "(defrule g-h-i (contact (own ?o)) => (bogus))\n")
+    probs = check_rule_files([p])
+    assert [x.line for x in probs] == [1, 2, 3]
+    assert all(x.file == str(p) for x in probs)
+
+
+def test_unknown_world_and_param_are_user_errors():
+    with pytest.raises(UserError, match="world"):
+        OODEngine("moon")
+    with pytest.raises(UserError, match="cpa_rsik"):
+        OODEngine("open", params={"cpa_rsik": 1.0})
+
+
+def test_params_reach_the_rules():
+    o = OODEngine("open", params={"alter": 45.0}).decide(0.0, meeting(), contacts(meeting()))
+    assert sorted(x.heading for x in o) == [45.0, 225.0]
+
+
+def test_user_file_overrides_a_builtin_rule_by_name(tmp_path):
+    p = write(tmp_path, '''
+(defrule colreg-meeting-detect
+  "Meeting: this user turns 60 to starboard."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(near-ahead ?rb ?*meet-sector*))
+           (target-angle ?ta&:(near-ahead ?ta ?*meet-sector*)))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation meeting) (role give-way) (action steer)
+                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course (norm360 (+ ?oh 60)))
+                     (alter 60.0) (intent "user turn") (aim "") (rules colreg-meeting-detect))))
+''')
+    eng = OODEngine("open", extra_rule_files=[p])
+    assert sum(1 for n, _ in eng.rules() if n == "colreg-meeting-detect") == 1
+    assert dict(eng.rules())["colreg-meeting-detect"] == str(p)
+    o = eng.decide(0.0, meeting(), contacts(meeting()))
+    assert sorted(x.heading for x in o) == [60.0, 240.0]
+
+
+def test_user_file_overrides_a_param_global(tmp_path):
+    p = write(tmp_path, "(defglobal ?*alter* = 40.0)\n")
+    o = OODEngine("open", extra_rule_files=[p]).decide(0.0, meeting(), contacts(meeting()))
+    assert sorted(x.heading for x in o) == [40.0, 220.0]
+
+
+def test_templates_only_then_a_user_order(tmp_path):
+    eng = OODEngine("open", builtin=False)
+    assert [n for n, _ in eng.rules()] == ["ood-select-intent"]
+    assert eng.decide(0.0, meeting(), contacts(meeting())) == []
+    p = write(tmp_path, '''
+(defrule user-cruiser-steer-carrier-bearing
+  "The seed's first sample program: steer the other's true bearing + 30."
+  (contact (own A) (other B) (true-bearing ?tb))
+  =>
+  (assert (order (ship A) (heading (norm360 (+ ?tb 30))) (rule user-cruiser-steer-carrier-bearing)
+                 (why (format nil "B bears %s" (fmt-deg ?tb))))))
+''')
+    eng = OODEngine("open", builtin=False, extra_rule_files=[p])
+    o = eng.decide(0.0, meeting(), contacts(meeting()))
+    assert [(x.ship, x.heading, x.speed, x.rules, x.why) for x in o] == \
+        [("A", 30.0, 15.0, ["user-cruiser-steer-carrier-bearing"], "B bears 000")]
+    assert eng.facts("order") == []  # read and retracted
+
+
+def test_orders_that_change_nothing_are_dropped():
+    eng = OODEngine("open")
+    s = meeting()
+    o = eng.decide(0.0, s, contacts(s))
+    s["ordered_heading"] = np.array([x.heading for x in sorted(o, key=lambda x: x.ship)])
+    s["y"] = s["y"] + np.array([10.0, -10.0])
+    assert eng.decide(1.0, s, contacts(s)) == []
+    assert eng.last_firings > 0  # the rules ran and re-asserted the same intents
+
+
+def test_order_carries_previous_values_and_priority():
+    o = OODEngine("open").decide(0.0, meeting(), contacts(meeting()))
+    a = [x for x in o if x.ship == "A"][0]
+    assert (a.prev_heading, a.prev_speed, a.priority) == (0.0, 15.0, 400)
+
+
+def test_quiet_cycle_writes_no_facts():
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 50000], [0, 0], [0, 0], [15, 15])
+    eng.decide(0.0, s, contacts(s))
+    before = eng.facts_written
+    eng.decide(0.1, s, contacts(s))
+    assert eng.facts_written == before and eng.last_firings == 0
+
+
+def test_runtime_error_in_a_user_rule_is_a_user_error(tmp_path):
+    p = write(tmp_path, '(defrule user-div-zero (ship (id ?o)) => (assert (order (ship ?o) (heading (/ 1 0)))))\n')
+    with pytest.raises(UserError, match="while running"):
+        OODEngine("open", builtin=False, extra_rule_files=[p]).decide(0.0, meeting())
+
+
+def test_bad_entity_id_is_a_user_error():
+    with pytest.raises(UserError, match="entity id"):
+        OODEngine("open").decide(0.0, ships(["CG 52"], [0], [0], [0], [10]))

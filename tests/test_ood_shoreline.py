@@ -1,0 +1,102 @@
+"""Shoreline and zone rules (shoreline.clp, zones.clp): turn away from the shore, toward open water."""
+
+import numpy as np
+import pytest
+
+from oodsim.ood import BIG, OODEngine
+from test_ood_support import ships
+
+
+@pytest.fixture
+def eng():
+    return OODEngine("lake")
+
+
+def one(heading=0.0, ordered=None, td=1000.0):
+    return ships(["CG-52"], [0.0], [0.0], [heading], [15.0],
+                 ordered_heading=[heading if ordered is None else ordered], tactical_diameter=[td])
+
+
+def shore(ahead=1000.0, port=BIG, stbd=BIG, fwd=None):
+    """Shore ahead at `ahead` yd; clear ranges on the port/starboard rays (same at 30/60/90)."""
+    clear = np.array([[port, port, port, stbd, stbd, stbd]], dtype=float)
+    return dict(ahead_range=[ahead], fwd_range=[ahead if fwd is None else fwd], fwd_rel_bearing=[0.0],
+                clear=clear, nearest_range=[min(ahead, port, stbd)])
+
+
+def zone(name, rel=0.0, d=0.0, f=0.0):
+    return dict(name=[name], center_rel_bearing=[rel], beacon_d_true_bearing=[d],
+                beacon_f_true_bearing=[f])
+
+
+def test_shore_ahead_turns_toward_the_open_side(eng):
+    o = eng.decide(0.0, one(), shore=shore(ahead=1000.0, port=300.0))
+    assert [(x.ship, x.heading) for x in o] == [("CG-52", 30.0)]
+    assert o[0].rules == ["shore-ahead-near-flag", "shore-near-steer-open-side"]
+    assert "shore 1,000 yd ahead (limit 1,500 yd)" in o[0].why
+    o = OODEngine("lake").decide(0.0, one(), shore=shore(ahead=1000.0, stbd=300.0))
+    assert o[0].heading == 330.0  # starboard side blocked: port
+
+
+def test_open_side_turns_wider_when_the_30_degree_ray_is_blocked(eng):
+    sh = shore(ahead=900.0, port=200.0)
+    sh["clear"][0, 3] = 800.0  # 030 rel blocked too, 060 open
+    assert eng.decide(0.0, one(), shore=sh)[0].heading == 60.0
+
+
+def test_no_order_when_the_shore_is_beyond_get_no_closer_than(eng):
+    assert eng.decide(0.0, one(), shore=shore(ahead=1600.0), zones=zone("I", rel=90.0)) == []
+    assert eng.facts("shore-near") == []
+
+
+def test_get_no_closer_than_scales_with_tactical_diameter(eng):
+    assert eng.decide(0.0, one(td=1000.0), shore=shore(ahead=2000.0)) == []
+    assert OODEngine("lake").decide(0.0, one(td=1600.0), shore=shore(ahead=2000.0)) != []  # 2,400 yd
+
+
+def test_zone_one_turns_a_third_of_the_centre_relative_bearing(eng):
+    o = eng.decide(0.0, one(heading=100.0), shore=shore(), zones=zone("I", rel=-90.0))
+    assert o[0].heading == pytest.approx(70.0)  # 100 + (-90)/3
+    assert o[0].rules == ["shore-ahead-near-flag", "zone-open-water-propose-centre",
+                          "shore-near-steer-proposal"]
+    assert "zone I centre 270° rel, turn 30° left" in o[0].why
+
+
+def test_zone_turn_into_land_takes_the_open_side_instead(eng):
+    o = eng.decide(0.0, one(), shore=shore(port=400.0), zones=zone("II", rel=-120.0))
+    assert o[0].heading == 30.0  # the zone said 320 (port), but port is land
+    assert o[0].rules[-1] == "shore-near-steer-open-side"
+
+
+def test_channel_zone_four_heading_000_steers_at_beacon_d(eng):
+    o = eng.decide(0.0, one(heading=0.0), shore=shore(port=300.0, stbd=300.0),
+                   zones=zone("IV", d=20.0, f=200.0))
+    assert o[0].heading == pytest.approx(20.0)
+    assert "zone-channel-propose-beacon-d" in o[0].rules
+    assert "beacon D bears 020" in o[0].why
+
+
+def test_channel_zone_five_heading_200_steers_at_beacon_f(eng):
+    o = eng.decide(0.0, one(heading=200.0), shore=shore(), zones=zone("V", d=20.0, f=215.0))
+    assert o[0].heading == pytest.approx(215.0)
+    assert "zone-channel-propose-beacon-f" in o[0].rules
+
+
+def test_already_turning_toward_open_water_gives_no_new_order(eng):
+    # ordered 040 while heading 000: she is turning to starboard already
+    assert eng.decide(0.0, one(heading=0.0, ordered=40.0), shore=shore(port=300.0)) == []
+
+
+def test_collision_outranks_the_shore(eng):
+    s = ships(["A", "B"], [0, 6000], [0, 6000], [0, 270], [15, 15], ood=[True, False])
+    from test_ood_support import contacts
+    sh = dict(ahead_range=[1000.0, BIG], fwd_range=[1000.0, BIG], fwd_rel_bearing=[0.0, 0.0])
+    o = eng.decide(0.0, s, contacts(s), shore=sh)
+    assert o[0].rules[-1] == "colreg-avoid-steer"
+
+
+def test_shore_facts_go_when_shore_data_goes(eng):
+    eng.decide(0.0, one(), shore=shore(port=300.0))
+    assert len(eng.facts("shore")) == 1 and len(eng.facts("shore-near")) == 1
+    eng.decide(1.0, one(), shore=None)
+    assert eng.facts("shore") == [] and eng.facts("shore-near") == [] and eng.facts("intent") == []
