@@ -150,13 +150,14 @@ def step(state: HeloState, p: HeloParams, orders: HeloOrders, dt: float) -> Helo
     gamma = np.degrees(np.arctan2(f.climb_rate, np.maximum(f.speed, 1e-9)))
     pitch = -np.degrees(np.arctan(f.accel / units.G_YDS2)) + gamma * f.speed / (f.speed + p.translational_lift)
 
-    # ride mode: capture the deck-frame offset on touch-down, then follow the deck rigidly
+    # ride mode: on touch-down capture the deck-frame offset of the end-of-step position as flown (both
+    # move alike when the helo has matched the deck), then follow the deck rigidly
     ride = orders.ride.astype(bool)
     engage = ride & ~state.riding
-    fwd0, stbd0 = deck_offset(state.x, state.y, orders.deck_x, orders.deck_y, orders.deck_heading)
+    fwd0, stbd0 = deck_offset(f.x, f.y, orders.deck_x, orders.deck_y, orders.deck_heading)
     fwd = np.where(engage, fwd0, state.ride_fwd)
     stbd = np.where(engage, stbd0, state.ride_stbd)
-    dhdg = np.where(engage, units.norm180(state.heading - orders.deck_heading), state.ride_dhdg)
+    dhdg = np.where(engage, units.norm180(f.heading - orders.deck_heading), state.ride_dhdg)
     rx, ry = deck_point(orders.deck_x, orders.deck_y, orders.deck_heading, fwd, stbd)
     w = lambda riding, flying: np.where(ride, riding, flying)  # noqa: E731
     zero = np.zeros_like(state.x)
