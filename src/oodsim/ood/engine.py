@@ -180,12 +180,17 @@ class _FactTable:
             rows = np.flatnonzero(ch.any(axis=1))
         if rows.size == 0:
             return 0
+        changed: dict[int, list] = {r: [] for r in rows.tolist()}
+        for r, c in zip(*np.nonzero(ch)):
+            changed[int(r)].append(int(c))
+        schanged: dict[int, list] = {}
+        if chs is not None:
+            for r, c in zip(*np.nonzero(chs)):
+                schanged.setdefault(int(r), []).append(int(c))
         vals = num[rows].tolist()
-        for r, row in zip(rows.tolist(), vals):
-            cols = np.flatnonzero(ch[r]).tolist()
-            scols = np.flatnonzero(chs[r]).tolist() if chs is not None else []
+        for (r, cols), row in zip(changed.items(), vals):
             self._modify(self.facts[r], [(self.num_b[c], row[c]) for c in cols],
-                             [(self.sym_b[c], sym[r, c]) for c in scols])
+                         [(self.sym_b[c], sym[r, c]) for c in schanged.get(r, ())])
         self.last[ch] = num[ch]
         if chs is not None:
             self.last_sym[chs] = sym[chs]
@@ -250,6 +255,9 @@ def _col(d: Mapping, key: str, n: int, default=None, dtype=float) -> np.ndarray:
 
 
 def _clean(a: np.ndarray) -> np.ndarray:
+    """NaN and +-inf as +-BIG (CLIPS compares them badly)."""
+    if np.isfinite(a).all():
+        return a
     return np.nan_to_num(a, nan=BIG, posinf=BIG, neginf=-BIG)
 
 

@@ -284,10 +284,14 @@
 
 ;;; ---------------------------------------------------------------- the one order per ship
 (defrule ood-select-intent
-  "The highest intent (then the smallest rank) of each ship becomes its order."
+  "The highest intent (then the smallest rank) of each ship becomes its order, if it changes
+   her ordered heading or speed (a hold intent only keeps lower ones out)."
   (declare (salience ?*select*))
   (intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s) (rules $?r) (why ?w))
   (not (intent (own ?o) (level ?l2&:(> ?l2 ?l))))
   (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (test (or (and (>= ?h 0.0) (> (abs (angle-diff ?h ?oh)) 0.05))
+            (and (>= ?s 0.0) (> (abs (- ?s ?os)) 0.005))))
   =>
   (assert (order (ship ?o) (heading ?h) (speed ?s) (priority ?l) (rules ?r) (why ?w))))
