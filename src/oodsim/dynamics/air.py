@@ -195,37 +195,32 @@ def horizontal_path(heading0, v0, acc, t_speed, rate, t_turn, h):
     return total.imag, total.real
 
 
-def spatial_path(heading0, pitch0, v0, acc, t_speed, heading_rate, pitch_rate, t_turn, h):
-    """Exact (east, north, up) displacement with speed, heading and pitch linear between break points.
+def unit_vector(heading, pitch):
+    """(N, 3) unit vector east/north/up of a heading (deg true) and pitch (deg up)."""
+    psi, th = np.radians(heading), np.radians(pitch)
+    return np.stack(np.broadcast_arrays(np.cos(th) * np.sin(psi), np.cos(th) * np.cos(psi), np.sin(th)), axis=-1)
 
-    cos(th) sin(psi) = [sin(psi+th) + sin(psi-th)]/2 etc., so each component is a phase_integral.
-    """
-    h = np.broadcast_to(np.asarray(h, dtype=float), np.shape(heading0))
-    psi0, th0 = np.radians(heading0), np.radians(pitch0)
-    wp, wt = np.radians(heading_rate), np.radians(pitch_rate)
-    plus = np.zeros(np.shape(heading0), dtype=complex)
-    minus = np.zeros_like(plus)
-    vert = np.zeros_like(plus)
+
+def rotating_path(u0, n0, v0, acc, t_speed, w, t_turn, h):
+    """Exact 3-D path of a point whose direction turns on a great circle: u(t) = u0 cos(wt) + n0 sin(wt)
+    (n0 the unit turn direction, normal to u0; w rad/s until t_turn, then straight) while the speed is
+    v0 + acc t until t_speed.  Returns (displacement (N, 3) yd, end direction u, end normal n)."""
+    h = np.broadcast_to(np.asarray(h, dtype=float), np.shape(v0))
+    disp = np.zeros(np.shape(u0))
     for ta, tb in _breaks(h, t_speed, t_turn):
         va = v0 + acc * np.minimum(ta, t_speed)
-        aa = np.where(ta < t_speed, acc, 0.0)
-        turning = ta < t_turn
-        pa = psi0 + wp * np.minimum(ta, t_turn)
-        qa = th0 + wt * np.minimum(ta, t_turn)
-        wpa, wta = np.where(turning, wp, 0.0), np.where(turning, wt, 0.0)
-        plus = plus + phase_integral(va, aa, pa + qa, wpa + wta, tb - ta)
-        minus = minus + phase_integral(va, aa, pa - qa, wpa - wta, tb - ta)
-        vert = vert + phase_integral(va, aa, qa, wta, tb - ta)
-    horiz = 0.5 * (plus + minus)
-    return horiz.imag, horiz.real, vert.imag
+        phi = (w * np.minimum(ta, t_turn))[..., None]
+        ua = u0 * np.cos(phi) + n0 * np.sin(phi)
+        na = n0 * np.cos(phi) - u0 * np.sin(phi)
+        i = phase_integral(va, np.where(ta < t_speed, acc, 0.0), 0.0, np.where(ta < t_turn, w, 0.0), tb - ta)
+        disp = disp + ua * i.real[..., None] + na * i.imag[..., None]
+    phi = (w * np.minimum(t_turn, h))[..., None]
+    return disp, u0 * np.cos(phi) + n0 * np.sin(phi), n0 * np.cos(phi) - u0 * np.sin(phi)
 
 
 def velocity(heading, pitch, speed_kts):
     """(N, 3) velocity, yd/s east/north/up, of speed along heading (deg true) and pitch (deg up)."""
-    psi, th = np.radians(heading), np.radians(pitch)
-    v = units.kts_to_yds(np.asarray(speed_kts, dtype=float))
-    return np.stack(np.broadcast_arrays(v * np.cos(th) * np.sin(psi), v * np.cos(th) * np.cos(psi),
-                                        v * np.sin(th)), axis=-1)
+    return unit_vector(heading, pitch) * units.kts_to_yds(np.asarray(speed_kts, dtype=float))[..., None]
 
 
 # ---------------------------------------------------------------- level flight (HELO and AIR)

@@ -3,12 +3,13 @@
 Phases (seed thesis ch. VI G, plus its future work):
   BOOST   pitch 90 deg, x and y fixed, rising until z = z_launch + 40 yd
   GUIDED  heading/pitch orders (tail chase: turn the short way, pitch toward the target's elevation) or
-          commanded rates (proportional navigation); the flight-path turn rate is limited by
-          omega = min(omega_body, n g / V) (lateral acceleration n g at speed V), shared between heading
-          and pitch: V sqrt((psi' cos theta)^2 + theta'^2) <= n g
+          commanded rates (proportional navigation).  The velocity direction u turns on a great circle
+          (toward the ordered direction, or along u' = psi' cos(theta) e_psi + theta' e_theta for rate
+          orders) at |u'| <= omega = min(omega_body, n g / V): lateral acceleration V |u'| <= n g
   MISS    flight time t >= t_max (fuel) or into the sea (z < 0); HIT is set by the caller on impact
-Speed rises at a (boost motor) to the cruise speed, in both phases.  Within a step speed and angles are
-linear in t between break points and the path is integrated exactly (air.spatial_path).
+Speed rises at a (boost motor) to the cruise speed, in both phases.  Within a step the speed is linear in
+t and u rotates at a constant rate about a fixed axis between break points; the path is integrated
+exactly (air.rotating_path), so a flight under fixed orders does not depend on the step rate.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import units
-from .air import AirClass, arr, column, load_air_class, ramp, ramp_mean, spatial_path, velocity
+from .air import AirClass, arr, column, load_air_class, ramp, ramp_mean, rotating_path, unit_vector, velocity
 
 BOOST, GUIDED, MISS, HIT = 0, 1, 2, 3
 PHASES = {BOOST: "boost", GUIDED: "guided", MISS: "miss", HIT: "hit"}
@@ -146,39 +147,42 @@ def step(state: MissileState, p: MissileParams, orders: MissileOrders, dt: float
     phase = np.where(top, GUIDED, state.phase)
     pitch_b = np.where(boosting, p.launch_pitch, state.pitch)
 
-    # GUIDED: speed ramp, rate-limited angles, exact path
+    # GUIDED: speed ramp; the velocity direction u turns on a great circle at w <= min(w_body, n g / V)
     h_g = np.where(flying & (phase == GUIDED), h - t_b, 0.0)
     v1, dv, t_speed = ramp(vb, p.cruise_speed, p.accel, p.accel, h_g)
-    w_max = max_turn_rate(ramp_mean(vb, dv, t_speed, h_g), p)
-    cos_th = np.maximum(np.cos(np.radians(pitch_b)), 0.0)
+    w_max = np.radians(max_turn_rate(ramp_mean(vb, dv, t_speed, h_g), p))
+    u0 = unit_vector(state.heading, pitch_b)
     rate_mode = np.isfinite(orders.turn_rate) & np.isfinite(orders.pitch_rate)
-    # rate orders (PN): scale both so the lateral acceleration stays within n g
-    tr = np.where(rate_mode, orders.turn_rate, 0.0)
-    pr = np.where(rate_mode, orders.pitch_rate, 0.0)
-    demand = np.hypot(tr * cos_th, pr)
-    scale = np.minimum(1.0, w_max / np.maximum(demand, 1e-12))
-    hg_safe = np.maximum(h_g, 1e-12)
-    pr_r = np.clip(pr * scale, (-90.0 - pitch_b) / hg_safe, (90.0 - pitch_b) / hg_safe)
-    tr_r = tr * scale
-    # heading/pitch orders (tail chase): straight toward (psi_o, theta_o) at w_max, both arriving together
-    e_psi = np.where(rate_mode, 0.0, units.heading_error(np.where(rate_mode, 0.0, orders.heading), state.heading))
-    e_th = np.where(rate_mode, 0.0, np.clip(np.where(rate_mode, 0.0, orders.pitch), -90.0, 90.0) - pitch_b)
-    e_psi = np.nan_to_num(e_psi)
-    e_th = np.nan_to_num(e_th)
-    dist = np.hypot(e_psi * cos_th, e_th)
-    moving = dist > 1e-9
-    w_s = np.where(moving, w_max / np.where(moving, dist, 1.0), 0.0)
-    tr_s, pr_s = w_s * e_psi, w_s * e_th
-    t_arrive = np.where(moving, dist / np.maximum(w_max, 1e-12), 0.0)
-    turn_r = np.where(rate_mode, tr_r, tr_s)
-    pitch_r = np.where(rate_mode, pr_r, pr_s)
-    t_turn = np.where(rate_mode, h_g, np.minimum(t_arrive, h_g))
-    dx, dy, dz = spatial_path(state.heading, pitch_b, vb, dv, t_speed, turn_r, pitch_r, t_turn, h_g)
-    heading1 = state.heading + turn_r * t_turn
-    # a missile pointing straight up has no heading to turn: take the ordered one at once
-    snap = ~rate_mode & ~moving & (h_g > 0) & np.isfinite(orders.heading)
-    heading1 = np.where(snap, orders.heading, heading1)
-    pitch1 = np.clip(pitch_b + pitch_r * t_turn, -90.0, 90.0)
+    # rate orders (PN): u' = psi' cos(theta) e_psi + theta' e_theta, cut to |u'| <= w_max, held over the step
+    psi, th = np.radians(state.heading), np.radians(pitch_b)
+    e_psi = np.stack([np.cos(psi), -np.sin(psi), np.zeros_like(psi)], axis=-1)
+    e_th = np.stack([-np.sin(th) * np.sin(psi), -np.sin(th) * np.cos(psi), np.cos(th)], axis=-1)
+    du = (np.radians(np.nan_to_num(orders.turn_rate)) * np.cos(th))[:, None] * e_psi \
+        + np.radians(np.nan_to_num(orders.pitch_rate))[:, None] * e_th
+    du_mag = np.linalg.norm(du, axis=-1)
+    # heading/pitch orders (tail chase): straight (great circle) toward the ordered direction
+    u_t = unit_vector(np.nan_to_num(orders.heading), np.nan_to_num(orders.pitch))
+    cos_a = np.clip(np.sum(u0 * u_t, axis=-1), -1.0, 1.0)
+    towards = u_t - cos_a[:, None] * u0
+    sin_a = np.linalg.norm(towards, axis=-1)
+    angle = np.arctan2(sin_a, cos_a)
+    # exactly opposite: turn right, i.e. about the downward axis (n = horizontal right of u)
+    right = np.stack([u0[:, 1], -u0[:, 0], np.zeros_like(psi)], axis=-1)
+    right = np.where((np.linalg.norm(right, axis=-1) > 1e-9)[:, None], right, e_psi)
+    n_steer = np.where((sin_a > 1e-12)[:, None], towards, right)
+    n_rate = np.where((du_mag > 1e-15)[:, None], du, right)
+    n0 = np.where(rate_mode[:, None], n_rate, n_steer)
+    n0 = n0 / np.linalg.norm(n0, axis=-1)[:, None]
+    w = np.where(rate_mode, np.minimum(du_mag, w_max), np.where(angle > 1e-12, w_max, 0.0))
+    t_turn = np.where(rate_mode, h_g, np.minimum(angle / np.maximum(w_max, 1e-12), h_g))
+    disp, u1, _ = rotating_path(u0, n0, vb, dv, t_speed, w, t_turn, h_g)
+    dx, dy, dz = disp[:, 0], disp[:, 1], disp[:, 2]
+    horiz = np.hypot(u1[:, 0], u1[:, 1])
+    # a missile pointing straight up has no heading of its own: keep the ordered (or previous) one
+    fallback = np.where(rate_mode | ~np.isfinite(orders.heading), state.heading, np.nan_to_num(orders.heading))
+    heading1 = np.where(horiz > 1e-9, units.bearing_to(u1[:, 0], u1[:, 1]), fallback)
+    heading1 = np.where(h_g > 0, heading1, state.heading)
+    pitch1 = np.where(h_g > 0, np.degrees(np.arctan2(u1[:, 2], horiz)), pitch_b)
 
     time1 = state.time + h
     x1, y1, z1 = state.x + dx, state.y + dy, zb + dz
