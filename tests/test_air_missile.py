@@ -208,7 +208,7 @@ def test_diving_into_the_sea_is_a_miss():
 @pytest.mark.parametrize("orders", [missile.MissileOrders.steer(250.0, 5.0), missile.MissileOrders.rates(4.0, 0.5)],
                          ids=["steer", "rates"])
 def test_flight_does_not_depend_on_the_step_rate(orders):
-    # steering to a fixed direction is exact; rate orders are held per step, so 0.3 % is allowed
+    # steering to a fixed direction is exact (0.07 yd in 22 km); rate orders are held per step (7 yd in 24 km)
     def run(dt):
         m = launch(heading=30.0) if np.isnan(orders.turn_rate[0]) else level_cruise(30.0)
         out = {}
@@ -221,8 +221,7 @@ def test_flight_does_not_depend_on_the_step_rate(orders):
     a, b = run(0.2), run(0.02)
     for t in (5, 10, 15, 20):
         gap = np.linalg.norm(a[t].position() - b[t].position())
-        tol = 1e-3 if np.isnan(orders.turn_rate[0]) else 3e-3
-        assert gap < tol * np.linalg.norm(b[t].position()) + 2.0
+        assert gap < 1e-3 * np.linalg.norm(b[t].position()) + 1.0
         assert a[t].speed[0] == pytest.approx(b[t].speed[0], rel=1e-9)
 
 
