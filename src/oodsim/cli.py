@@ -55,6 +55,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("oodsim: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `oodsim why RUN | head`
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

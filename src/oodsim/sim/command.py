@@ -37,6 +37,7 @@ def register(sub) -> None:
     p.add_argument("--rules", action="append", default=[], metavar="FILE.clp",
                    help="extra CLIPS rule file loaded after the built-in rules (repeatable)")
     p.add_argument("--no-builtin-rules", action="store_true", help="start from the fact templates alone")
+    add_dis_arguments(p)
     p.set_defaults(func=run)
 
     w = sub.add_parser("why", help="print the decision timeline of a finished run",
@@ -45,6 +46,44 @@ def register(sub) -> None:
     w.add_argument("run_dir", type=Path)
     w.add_argument("--entity", default=None, help="only this entity's decisions")
     w.set_defaults(func=why)
+
+
+def add_dis_arguments(p) -> None:
+    g = p.add_argument_group("DIS (IEEE 1278.1)", "publish our entities and see other applications' as contacts")
+    g.add_argument("--dis", action="store_true", help="join a DIS exercise")
+    g.add_argument("--dis-address", default="127.255.255.255",
+                   help="broadcast or multicast address on the loopback network")
+    g.add_argument("--dis-port", type=int, default=3000, help="UDP port")
+    g.add_argument("--exercise", type=int, default=1, help="exercise id (1-255)")
+    g.add_argument("--site", type=int, default=1, help="site number of our entity ids")
+    g.add_argument("--application", type=int, default=None,
+                   help="application number of our entity ids (default: from the process id)")
+    g.add_argument("--dis-timeout", type=float, default=12.0, help="seconds before a silent remote entity is dropped")
+    g.add_argument("--dis-loss", type=float, default=0.0,
+                   help="fraction of our PDUs dropped on purpose (robustness tests)")
+
+
+def dis_observer(args, scenario):
+    """A DisObserver for `--dis` runs (None without --dis); bad settings are UserErrors."""
+    if not args.dis:
+        return None
+    from ..dis.enums import CLASSES, UNKNOWN_CLASS
+    from ..dis.link import DisLink
+    from ..dis.observer import DisObserver
+    from ..geo import Frame
+
+    if not 0.0 <= args.dis_loss < 1.0:
+        raise UserError(f"--dis-loss: {args.dis_loss:g} is outside the allowed range 0 <= loss < 1")
+    if not 1 <= args.exercise <= 255:
+        raise UserError(f"--exercise: {args.exercise} is outside the allowed range 1-255")
+    _check_positive("--dis-timeout", args.dis_timeout)
+    try:
+        link = DisLink(Frame(*scenario.origin), address=args.dis_address, port=args.dis_port,
+                       exercise=args.exercise, site=args.site, application=args.application,
+                       timeouts={c: args.dis_timeout for c in (*CLASSES, UNKNOWN_CLASS)}, loss=args.dis_loss, seed=scenario.seed)
+    except (ValueError, OSError) as exc:
+        raise UserError(f"--dis: cannot join the exercise at {args.dis_address}:{args.dis_port}: {exc}") from None
+    return DisObserver(link)
 
 
 def _check_positive(name: str, value: float) -> None:
@@ -61,6 +100,9 @@ def run(args) -> int:
     options = SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz,
                          rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules)
     sim = Simulation(scenario, options)  # every input error surfaces before any output is written
+    dis = dis_observer(args, scenario)
+    if dis is not None:
+        sim.observers.append(dis)
     out = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     recorder = RunRecorder(out)
     sim.observers.append(RecorderObserver(recorder, 1.0 / args.track_hz))
@@ -85,6 +127,8 @@ def run(args) -> int:
             bar.close()
         recorder.close()
         summary = sim.summary(complete=complete)
+        if dis is not None:
+            summary["dis"] = dis.close(sim)
         summary["out"] = str(out)
         try:
             plot_run(out, f"{scenario.name} (seed {scenario.seed}), {sim.t:.0f} s", scenario.chart, scenario.area)

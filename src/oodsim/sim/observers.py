@@ -27,3 +27,8 @@ class RecorderObserver:
                             {"x": s.x, "y": s.y, "z": 0.0 * s.x, "heading": s.heading, "speed": f.speed_kts,
                              "rudder": s.rudder, "rpm": s.n, "turn_rate": s.r, "roll": s.roll,
                              "pitch": 0.0 * s.x}, "local")
+        r = sim.remote
+        if r is not None and len(r):
+            self.rec.track_rows(sim.t, r.ids, r.classes,
+                                {"x": r.x, "y": r.y, "z": r.z, "heading": r.heading, "speed": r.speed,
+                                 "roll": r.roll, "pitch": r.pitch}, "dis")

@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 from ..dynamics.ship import step as physics_step
@@ -19,11 +20,14 @@ from ..sensing.contacts import contacts as sense_contacts
 from ..sensing.hulls import hull_aground, hull_overlaps
 from ..sensing.shore import shore_ahead
 from ..sensing.zones import zone_info
-from ..world.scenario import Scenario
+from ..shipclass import load_class
+from ..world.scenario import SURFACE_CLASSES, Scenario
 from .fleet import Fleet
 from .situation import ood_inputs
 
 SENSOR_RANGE_YD = 20000.0
+# hull length x beam (yd) of remote ships by guessed class, for collision checks
+REMOTE_DIMENSIONS = {c: (load_class(c).length_yd, load_class(c).beam_yd) for c in ("CG", "CV", "AOR")}
 
 
 @dataclass
@@ -71,6 +75,7 @@ class Simulation:
         self._touching: set = set()
         self._aground = np.zeros(len(self.fleet), dtype=bool)
         self.last_contacts = None
+        self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
 
     @property
     def t(self) -> float:
@@ -82,10 +87,33 @@ class Simulation:
             obs.on_event(self, record)
 
     # -- one decision cycle ------------------------------------------------------------------
+    def surface_picture(self):
+        """Local ships followed by remote surface ships: ids, x, y, heading, speed, length, beam arrays."""
+        f, s = self.fleet, self.fleet.state
+        pic = {"ids": f.ids, "x": s.x, "y": s.y, "heading": s.heading, "speed": f.speed_kts,
+               "length": f.length, "beam": f.beam}
+        r = self.remote
+        if r is None or len(r) == 0:
+            return pic, 0
+        surface = np.array([c in SURFACE_CLASSES for c in r.classes]) & (np.asarray(r.z) < 20.0)
+        if not surface.any():
+            return pic, 0
+        idx = np.flatnonzero(surface)
+        dims = np.array([REMOTE_DIMENSIONS[r.classes[i]] for i in idx])
+        pic = {"ids": list(f.ids) + [r.ids[i] for i in idx],
+               "x": np.concatenate([s.x, r.x[idx]]), "y": np.concatenate([s.y, r.y[idx]]),
+               "heading": np.concatenate([s.heading, r.course[idx]]),
+               "speed": np.concatenate([f.speed_kts, r.speed[idx]]),
+               "length": np.concatenate([f.length, dims[:, 0]]), "beam": np.concatenate([f.beam, dims[:, 1]])}
+        return pic, len(idx)
+
     def sense(self):
         f, s = self.fleet, self.fleet.state
-        heading, speed = s.heading, f.speed_kts
-        con = sense_contacts(s.x, s.y, heading, speed, self.opt.sensor_range_yd)
+        pic, n_remote = self.surface_picture()
+        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], self.opt.sensor_range_yd)
+        if n_remote:
+            con = con.select(con.own < len(f))  # remote ships decide for themselves
+        heading = s.heading
         chart = self.scenario.chart
         shore = shore_ahead(s.x, s.y, heading, chart) if chart is not None else None
         zones = zone_info(s.x, s.y, heading, chart) if chart is not None and chart.zones else None
@@ -94,11 +122,11 @@ class Simulation:
     def decide(self) -> None:
         con, shore, zones = self.sense()
         self.last_contacts = con
-        if len(con.range_yd):
-            self.stats.min_separation_yd = min(self.stats.min_separation_yd, float(con.range_yd.min()))
+        self._track_separation(con)
         if not self.fleet.ood.any():
             return
-        ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones)
+        pic, n_remote = self.surface_picture()
+        ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones, pic if n_remote else None)
         orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d)
         self.stats.decision_cycles += 1
         self.stats.rule_firings = self.engine.rule_firings
@@ -116,16 +144,31 @@ class Simulation:
                        "prev_heading": round(prev_h, 1), "prev_speed": round(prev_s, 2),
                        "rules": list(o.rules), "why": o.why})
 
+    def _track_separation(self, con) -> None:
+        """Smallest centre-to-centre distance between two surface ships (local or remote) so far."""
+        if len(con.range_yd):
+            closest = float(con.range_yd.min())
+        else:  # nobody within sensor range: the nearest pair all the same
+            pic, _ = self.surface_picture()
+            if len(pic["ids"]) < 2:
+                return
+            closest = float(cKDTree(np.column_stack([pic["x"], pic["y"]])).query(
+                np.column_stack([pic["x"], pic["y"]]), k=2)[0][:, 1].min())
+        self.stats.min_separation_yd = min(self.stats.min_separation_yd, closest)
+
     # -- incidents -----------------------------------------------------------------------------
     def check_incidents(self) -> None:
         f, s = self.fleet, self.fleet.state
-        pairs = hull_overlaps(s.x, s.y, s.heading, f.length, f.beam)
-        now = {(int(a), int(b)) for a, b in pairs}
+        pic, _ = self.surface_picture()
+        x, y = pic["x"], pic["y"]
+        pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"])
+        now = {(pic["ids"][a], pic["ids"][b]) for a, b in pairs}
+        index = {sid: i for i, sid in enumerate(pic["ids"])}
         for a, b in sorted(now - self._touching):
+            i, j = index[a], index[b]
             self.stats.collisions += 1
-            self.emit({"t": round(self.t, 3), "entity": f.ids[a], "kind": "collision", "other": f.ids[b],
-                       "x": float(s.x[a]), "y": float(s.y[a]),
-                       "range_yd": float(np.hypot(s.x[a] - s.x[b], s.y[a] - s.y[b]))})
+            self.emit({"t": round(self.t, 3), "entity": a, "kind": "collision", "other": b,
+                       "x": float(x[i]), "y": float(y[i]), "range_yd": float(np.hypot(x[i] - x[j], y[i] - y[j]))})
         self._touching = now
         chart = self.scenario.chart
         if chart is not None:
@@ -167,7 +210,6 @@ class Simulation:
 
     def summary(self, complete: bool = True) -> dict:
         st = self.stats
-        n_surface = len(self.fleet)
         return {
             "scenario": self.scenario.name,
             "world": self.scenario.world,
@@ -175,7 +217,7 @@ class Simulation:
             "sim_seconds": round(self.t, 3),
             "wall_seconds": round(st.wall_seconds, 3),
             "realtime_factor": round(self.t / st.wall_seconds, 1) if st.wall_seconds > 0 else None,
-            "entities": n_surface,
+            "entities": len(self.fleet),
             "decision_hz": self.opt.decision_hz,
             "physics_hz": self.opt.physics_hz,
             "decision_cycles": st.decision_cycles,
@@ -183,8 +225,7 @@ class Simulation:
             "rule_firings": st.rule_firings,
             "collisions": st.collisions,
             "groundings": st.groundings,
-            "min_separation_yd": (round(st.min_separation_yd, 1)
-                                  if n_surface >= 2 and np.isfinite(st.min_separation_yd) else None),
+            "min_separation_yd": round(st.min_separation_yd, 1) if np.isfinite(st.min_separation_yd) else None,
             "complete": complete,
         }
 

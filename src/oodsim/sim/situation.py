@@ -31,13 +31,12 @@ def ship_inputs(fleet: Fleet) -> dict:
     }
 
 
-def contact_inputs(con: ContactTable, fleet: Fleet) -> dict:
-    speed = fleet.speed_kts
+def contact_inputs(con: ContactTable, heading: np.ndarray, speed: np.ndarray) -> dict:
     return {
         "own": con.own, "other": con.other, "range": con.range_yd, "true_bearing": con.true_bearing,
         "rel_bearing": con.rel_bearing, "target_angle": con.target_angle, "cpa": con.cpa_yd,
         "tcpa": _finite(con.tcpa_s), "intercept_range": _finite(con.intercept_range_yd),
-        "other_heading": fleet.state.heading[con.other], "other_speed": speed[con.other],
+        "other_heading": heading[con.other], "other_speed": speed[con.other],
     }
 
 
@@ -60,8 +59,44 @@ def zone_inputs(z: ZoneTable) -> dict:
     }
 
 
-def ood_inputs(fleet: Fleet, con: ContactTable, shore: ShoreTable | None, zones: ZoneTable | None):
-    """(ships, contacts, shore, zones) dicts of arrays for OODEngine.decide."""
-    return (ship_inputs(fleet), contact_inputs(con, fleet),
-            shore_inputs(shore) if shore is not None else None,
-            zone_inputs(zones) if zones is not None else None)
+def with_remote(ships: dict, pic: dict, n_local: int) -> dict:
+    """Append remote ships (no OOD of ours, no goal) so contact indices resolve to their ids."""
+    n = len(pic["ids"]) - n_local
+    out = {}
+    for k, v in ships.items():
+        if k == "id":
+            out[k] = list(pic["ids"])
+        elif k == "cls":
+            out[k] = list(v) + ["OTHER"] * n
+        elif k in ("x", "y", "heading", "speed", "length"):
+            out[k] = pic[k]
+        elif k in ("ood", "has_goal"):
+            out[k] = np.concatenate([v, np.zeros(n, dtype=bool)])
+        elif k == "goal_range":
+            out[k] = np.concatenate([v, np.full(n, FAR)])
+        elif k == "ordered_heading":
+            out[k] = np.concatenate([v, pic["heading"][n_local:]])
+        elif k == "ordered_speed":
+            out[k] = np.concatenate([v, pic["speed"][n_local:]])
+        else:
+            out[k] = np.concatenate([v, np.full(n, float(np.mean(v)) if len(v) else 0.0)])
+    return out
+
+
+def ood_inputs(fleet: Fleet, con: ContactTable, shore: ShoreTable | None, zones: ZoneTable | None,
+               pic: dict | None = None):
+    """(ships, contacts, shore, zones) dicts of arrays for OODEngine.decide; `pic` adds remote ships."""
+    ships = ship_inputs(fleet)
+    heading, speed = fleet.state.heading, fleet.speed_kts
+    if pic is not None:
+        ships = with_remote(ships, pic, len(fleet))
+        heading, speed = pic["heading"], pic["speed"]
+    shore_d = shore_inputs(shore) if shore is not None else None
+    zones_d = zone_inputs(zones) if zones is not None else None
+    if pic is not None:  # per-ship tables get (ignored) rows for the remote ships
+        n = len(pic["ids"]) - len(fleet)
+        pad = lambda d, fill: {k: (list(v) + ["none"] * n) if k == "name" else  # noqa: E731
+                               np.concatenate([v, np.full(n, fill)]) for k, v in d.items()}
+        shore_d = pad(shore_d, FAR) if shore_d is not None else None
+        zones_d = pad(zones_d, 0.0) if zones_d is not None else None
+    return ships, contact_inputs(con, heading, speed), shore_d, zones_d
