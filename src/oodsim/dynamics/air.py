@@ -220,7 +220,7 @@ def rotating_path(u0, n0, v0, acc, t_speed, w, t_turn, h):
 
 def velocity(heading, pitch, speed_kts):
     """(N, 3) velocity, yd/s east/north/up, of speed along heading (deg true) and pitch (deg up)."""
-    return unit_vector(heading, pitch) * units.kts_to_yds(np.asarray(speed_kts, dtype=float))[..., None]
+    return unit_vector(heading, pitch) * np.asarray(units.kts_to_yds(np.asarray(speed_kts, dtype=float)))[..., None]
 
 
 # ---------------------------------------------------------------- level flight (HELO and AIR)
