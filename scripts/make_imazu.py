@@ -1,13 +1,21 @@
 #!/usr/bin/env python3
 """Write the 22 Imazu (1987) encounter problems as scenario files in src/oodsim/world/scenarios/.
 
-Geometry as tabulated by Sawada et al. (2021, J. Mar. Sci. Technol.): own ship heads 000; every target's
-track passes the common point (0, 0) at the same time TCPA, so each is a collision course if nobody acts.
-Targets with heading 000 are slower vessels being overtaken.  Own ship: OOD-driven CG with a goal beyond
+Target headings as tabulated by Sawada et al. (2021, J. Mar. Sci. Technol.): own ship heads 000 and every
+target is on a collision course with her (CPA 0 if nobody acts). Targets with heading 000 are slower
+vessels being overtaken. Where Sawada puts every target on one common point at one time, so that the
+targets would also hit each other, we stagger the points where each target meets own ship's track by
+CROSSING_CHOICES_YD (own ship meets them one after another); where that is not enough (nearly parallel
+targets) a target's speed is changed (10-20 kt).  The script checks that no two targets come within
+TARGET_GAP_YD of each other if nobody manoeuvres.  Own ship: OOD-driven CG with a goal beyond
 the common point; targets: `fixed` (hold course and speed).
 """
 
 from pathlib import Path
+
+import itertools
+
+import numpy as np
 
 from oodsim import units
 
@@ -24,6 +32,8 @@ OWN_KTS = 15.0
 TARGET_KTS = 15.0
 OVERTAKEN_KTS = 7.0
 TARGET_CLASSES = ["AOR", "CV", "AOR"]
+# where target k may meet own ship's track (y, yards); the first combination that keeps targets apart is used
+CROSSING_CHOICES_YD = [0.0, 1200.0, -1200.0, 2400.0, -2400.0, 3600.0, -3600.0, 4800.0, -4800.0]
 
 
 def scenario(case: int, headings: list[float]) -> str:
@@ -43,14 +53,54 @@ def scenario(case: int, headings: list[float]) -> str:
         'behavior = "ood"',
         f"goal = [0.0, {-own_y:.1f}]",
     ]
-    for k, hdg in enumerate(headings):
-        v = OVERTAKEN_KTS if hdg == 0 else TARGET_KTS
-        d = units.kts_to_yds(v) * TCPA_S
-        ex, ny = units.heading_vector(hdg)
+    for k, (hdg, v, x, y) in enumerate(targets(headings)):
         lines += ["", "[[entity]]", f'id = "TS{k + 1}"', f'class = "{TARGET_CLASSES[k]}"',
-                  f"x = {round(-ex * d, 1) + 0.0:.1f}\ny = {round(-ny * d, 1) + 0.0:.1f}\nheading = {float(hdg)}\nspeed = {v}",
+                  f"x = {round(x, 1) + 0.0:.1f}\ny = {round(y, 1) + 0.0:.1f}\nheading = {float(hdg)}\nspeed = {v}",
                   'behavior = "fixed"']
     return "\n".join(lines) + "\n"
+
+
+TARGET_GAP_YD = 600.0  # targets holding course never come closer than this (no hull contact: L <= 364 yd)
+SPEED_CHOICES_KTS = [TARGET_KTS, 12.0, 18.0, 10.0, 20.0]  # crossing/meeting target speeds tried, first is preferred
+
+
+def layout(headings):
+    """Crossing points along own ship's track and target speeds keeping the targets >= 1,000 yd apart."""
+    speed_sets = itertools.product(*[[OVERTAKEN_KTS] if h == 0 else SPEED_CHOICES_KTS for h in headings])
+    for speeds in speed_sets:
+        for combo in itertools.permutations(CROSSING_CHOICES_YD, len(headings)):
+            if combo[0] == 0.0 and closest_targets(headings, (combo, speeds)) >= TARGET_GAP_YD:
+                return combo, speeds
+    raise SystemExit(f"no crossing points keep targets {headings} apart")
+
+
+def targets(headings, plan=None):
+    """(heading, speed, x0, y0) of each target: at own ship's crossing point when she gets there."""
+    meet, speeds = layout(headings) if plan is None else plan
+    own_y = -units.kts_to_yds(OWN_KTS) * TCPA_S
+    out = []
+    for k, hdg in enumerate(headings):
+        v = speeds[k]
+        meet_y = meet[k]
+        t_meet = (meet_y - own_y) / units.kts_to_yds(OWN_KTS)
+        ex, ny = units.heading_vector(hdg)
+        d = units.kts_to_yds(v) * t_meet
+        out.append((hdg, v, -ex * d, meet_y - ny * d))
+    return out
+
+
+def closest_targets(headings, plan, seconds=2 * TCPA_S):
+    """Smallest distance between two targets holding course and speed (yd)."""
+    t = np.linspace(0.0, seconds, 2001)
+    tracks = []
+    for hdg, v, x, y in targets(headings, plan):
+        ex, ny = units.heading_vector(hdg)
+        tracks.append((x + ex * units.kts_to_yds(v) * t, y + ny * units.kts_to_yds(v) * t))
+    best = np.inf
+    for i in range(len(tracks)):
+        for j in range(i + 1, len(tracks)):
+            best = min(best, float(np.min(np.hypot(tracks[i][0] - tracks[j][0], tracks[i][1] - tracks[j][1]))))
+    return best
 
 
 def main():

@@ -33,16 +33,18 @@ def test_builtins_include_lake_and_all_imazu():
     assert [f"imazu-{i:02d}" for i in range(1, 23)] == [n for n in names if n.startswith("imazu-")]
 
 
-def test_imazu_targets_all_pass_the_common_point_together():
-    for i in (1, 5, 12, 22):
+def test_imazu_targets_are_all_on_collision_courses_with_own_ship():
+    from oodsim.sensing.contacts import contacts
+
+    for i in range(1, 23):
         sc = load_scenario(f"imazu-{i:02d}")
         own = sc.entities[0]
         assert own.behavior == "ood" and own.goal is not None and own.goal[1] > 0
+        assert len(sc.entities) == 2 + (i > 4) + (i > 11)
         for e in sc.entities[1:]:
             assert e.behavior == "fixed"
-            # time for each to reach (0, 0) along its heading is the same (a collision course if nobody acts)
-            t_own = np.hypot(own.x, own.y) / own.speed
-            assert np.hypot(e.x, e.y) / e.speed == pytest.approx(t_own, rel=1e-3)
+            c = contacts([own.x, e.x], [own.y, e.y], [own.heading, e.heading], [own.speed, e.speed], max_range_yd=1e6)
+            assert c.cpa_yd[0] < 5.0 and c.tcpa_s[0] > 0  # CPA 0 if nobody manoeuvres
 
 
 def test_random_lake_starts_are_seeded_in_water_and_apart():

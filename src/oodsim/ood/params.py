@@ -33,6 +33,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "gnct_factor": 1.5,  # get-no-closer-than = max(gnct_min, gnct_factor * tactical diameter)
     "gnct_min": 600.0,  # yd
     "shore_bow_factor": 0.5,  # nearest shore fwd of the beam under this * gnct is near too
+    "shore_flank_factor": 0.8,  # shore on a 30-degree bow ray under this * gnct is near too
     "shore_clear_factor": 1.5,  # a side is open when its ray is clear beyond this * gnct
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
     "zone_divisor": 3.0,  # zones I-III: turn = centre relative bearing / this (seed)

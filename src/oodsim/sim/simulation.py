@@ -76,6 +76,8 @@ class Simulation:
         self._aground = np.zeros(len(self.fleet), dtype=bool)
         self.last_contacts = None
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
+        self._pending: list[dict] = []  # user commands waiting for the next decision cycle
+        self._scripted = sorted(scenario.commands, key=lambda c: c.t)
 
     @property
     def t(self) -> float:
@@ -85,6 +87,34 @@ class Simulation:
     def emit(self, record: dict) -> None:
         for obs in self.observers:
             obs.on_event(self, record)
+
+    # -- user commands (scenario [[command]] entries, the viewer, the console) -----------------
+    COMMAND_ORDERS = {"land": "HELO", "hover": "HELO", "launch": "HELO", "fire": "CG"}
+
+    def command(self, entity: str, order: str, on: str | None = None, target: str | None = None) -> dict:
+        """Queue a user command for the next decision cycle; it reaches CLIPS as a `command` fact.
+
+        Raises UserError for an unknown entity or order (nothing reaches CLIPS as code).
+        """
+        known = dict(zip(self.fleet.ids, self.fleet.classes))
+        if order not in self.COMMAND_ORDERS:
+            raise UserError(f"command: unknown order {order!r}; expected one of {', '.join(self.COMMAND_ORDERS)}")
+        if entity not in known:
+            raise UserError(f"command: unknown entity {entity!r}; expected one of {', '.join(known)}")
+        for ref in (on, target):
+            if ref is not None and ref not in known:
+                raise UserError(f"command: unknown entity {ref!r} in 'on'/'target'; expected one of {', '.join(known)}")
+        record = {"t": round(self.t, 3), "entity": entity, "order": order, "on": on or target}
+        self._pending.append(record)
+        self.emit({**record, "kind": "command"})
+        return record
+
+    def _due_commands(self) -> list[dict]:
+        while self._scripted and self._scripted[0].t <= self.t + 1e-9:
+            c = self._scripted.pop(0)
+            self.command(c.entity, c.order, c.on, c.target)
+        out, self._pending = self._pending, []
+        return out
 
     # -- one decision cycle ------------------------------------------------------------------
     def surface_picture(self):
@@ -127,7 +157,7 @@ class Simulation:
             return
         pic, n_remote = self.surface_picture()
         ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones, pic if n_remote else None)
-        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d)
+        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d, commands=self._due_commands())
         self.stats.decision_cycles += 1
         self.stats.rule_firings = self.engine.rule_firings
         index = {sid: i for i, sid in enumerate(self.fleet.ids)}

@@ -3,8 +3,9 @@
 ;;; The seed's method: the shore along the dead-reckoning line (ahead-range), or the nearest shore
 ;;; point forward of the beam, closer than a "get no closer than" distance -> turn.  Here that
 ;;; distance scales with the ship's tactical diameter.  Where to turn comes from the zone rules
-;;; (zones.clp asserts a `proposal`); a proposal that would turn toward land (its 30-degree ray
-;;; is not clear) or barely turns is not taken, and the ship turns to the open side instead.
+;;; (zones.clp asserts a `proposal`); a proposal that would turn toward land (the 30/60/90-degree
+;;; ray nearest its heading is not clear) or barely turns is not taken, and the ship turns to the
+;;; open side instead.
 
 (defrule shore-ahead-near-flag
   "Shore along the heading closer than get-no-closer-than."
@@ -25,17 +26,31 @@
   (assert (shore-near (own ?o) (range ?f) (limit (gnct ?td)) (how bow)
                       (rule shore-bow-near-flag))))
 
+(defrule shore-flank-near-flag
+  "Beyond the seed: shore on a 30-degree bow ray closer than shore-flank-factor * get-no-closer-than,
+   the ship closing a shore at a shallow angle before it is ahead or near the bow."
+  (declare (salience ?*assess*))
+  (logical (ship (id ?o) (tactical-diameter ?td))
+           (shore (own ?o) (ahead-range ?a&:(>= ?a (gnct ?td)))
+                  (fwd-range ?f&:(>= ?f (* ?*shore-bow-factor* (gnct ?td))))
+                  (clear-port-30 ?p30) (clear-stbd-30 ?s30))
+           (test (< (min ?p30 ?s30) (* ?*shore-flank-factor* (gnct ?td)))))
+  =>
+  (assert (shore-near (own ?o) (range (min ?p30 ?s30)) (limit (gnct ?td)) (how flank)
+                      (rule shore-flank-near-flag))))
+
 (defrule shore-near-steer-proposal
-  "Shore near and the zone's turn leads to open water (its 30-degree ray clear) or is a channel
-   beacon: take the zone's heading."
+  "Shore near and the zone's turn leads to open water (the ray nearest its heading is clear) or
+   is a channel beacon: take the zone's heading."
   (declare (salience ?*shore*))
   (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
            (proposal (own ?o) (heading ?ph) (turn ?tu) (trusted ?tr) (rule ?pr) (why ?pw))
-           (shore (own ?o) (clear-port-30 ?p30) (clear-stbd-30 ?s30))
+           (shore (own ?o) (clear-port-90 ?p90) (clear-port-60 ?p60) (clear-port-30 ?p30)
+                  (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh))
            (test (or (eq ?tr yes)
                      (and (>= (abs ?tu) ?*shore-min-turn*)
-                          (>= (if (> ?tu 0.0) then ?s30 else ?p30)
+                          (>= (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
                               (* ?*shore-clear-factor* ?lim))))))
   =>
   (bind ?hd (steer-or-keep ?h ?oh ?ph))

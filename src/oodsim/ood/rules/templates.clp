@@ -50,6 +50,7 @@
   ?*gnct-factor* = 1.5        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
   ?*gnct-min* = 600.0         ; yd
   ?*shore-bow-factor* = 0.5   ; shore fwd of the beam nearer than this * gnct also counts as near
+  ?*shore-flank-factor* = 0.8 ; shore on a 30-degree bow ray nearer than this * gnct: near too
   ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
   ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
@@ -159,7 +160,7 @@
   (slot own (type SYMBOL))
   (slot range (type FLOAT))                   ; yd: the range that triggered it
   (slot limit (type FLOAT))                   ; yd: get-no-closer-than for this ship
-  (slot how (type SYMBOL) (allowed-symbols ahead bow))
+  (slot how (type SYMBOL) (allowed-symbols ahead bow flank))
   (slot rule (type SYMBOL)))                  ; the rule that raised it
 
 (deftemplate proposal "Where a zone rule would turn when the shore is near (logical)."
@@ -244,6 +245,13 @@
   (if (> ?side 0)
    then (if (>= ?s30 ?need) then 30.0 else (if (>= ?s60 ?need) then 60.0 else 90.0))
    else (if (>= ?p30 ?need) then -30.0 else (if (>= ?p60 ?need) then -60.0 else -90.0))))
+
+(deffunction ray-toward "Clear range (yd) of the 30/60/90-degree ray nearest a signed turn ?tu."
+  (?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
+  (bind ?a (abs ?tu))
+  (if (> ?tu 0.0)
+   then (if (<= ?a 45.0) then ?s30 else (if (<= ?a 75.0) then ?s60 else ?s90))
+   else (if (<= ?a 45.0) then ?p30 else (if (<= ?a 75.0) then ?p60 else ?p90))))
 
 (deffunction fmt-yd "Yards as an integer with thousands separators: 3,200."
   (?yd)

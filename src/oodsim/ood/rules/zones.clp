@@ -7,13 +7,15 @@
 ;;; zone or box rules that act on their own.
 
 (defrule zone-open-water-propose-centre
-  "Zones I-III: turn a third (zone-divisor) of the way toward the zone's centre."
+  "Zones I-III: turn a third (zone-divisor) of the way toward the zone's centre, at least ?*alter*."
   (declare (salience ?*assess*))
   (logical (shore-near (own ?o))
            (zone (own ?o) (name ?z&I|II|III) (center-rel-bearing ?rb))
            (ship (id ?o) (heading ?h)))
   =>
   (bind ?tu (/ (norm180 ?rb) ?*zone-divisor*))
+  ;; beyond the seed: never less than a readily apparent alteration (Rule 8), toward the centre
+  (if (< (abs ?tu) ?*alter*) then (bind ?tu (* (if (>= ?rb 0.0) then 1.0 else -1.0) ?*alter*)))
   (assert (proposal (own ?o) (heading (norm360 (+ ?h ?tu))) (turn ?tu) (trusted no)
                     (rule zone-open-water-propose-centre)
                     (why (format nil "zone %s centre %s° rel, turn %d° %s" ?z (fmt-deg ?rb)
