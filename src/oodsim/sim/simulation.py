@@ -25,7 +25,7 @@ from ..world.scenario import SURFACE_CLASSES, Scenario
 from .fleet import Fleet
 from .situation import ood_inputs
 
-SENSOR_RANGE_YD = 20000.0
+SENSOR_RANGE_YD = 12000.0  # contacts reported to the OOD: the rules act inside 12,000 yd (act-range)
 # hull length x beam (yd) of remote ships by guessed class, for collision checks
 REMOTE_DIMENSIONS = {c: (load_class(c).length_yd, load_class(c).beam_yd) for c in ("CG", "CV", "AOR")}
 

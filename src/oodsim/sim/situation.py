@@ -10,10 +10,35 @@ from ..sensing.zones import ZoneTable
 from .fleet import Fleet
 
 FAR = 1.0e9  # "no such hazard" in a CLIPS FLOAT slot
+REL_STEP = 0.02  # distances and times reach CLIPS quantised to 2 % of their size ...
+FLOOR = {"yd": 250.0, "s": 60.0}  # ... and to 2 % of these floors below them (5 yd, 1.2 s)
+_LOG_STEP = np.log1p(REL_STEP)
+
+
+def quantise(v, floor):
+    """Relative quantisation: |v| >= floor to steps of 2 % of |v|, below it to 2 % of the floor.
+
+    A rule compares a range or time with a threshold; a 2 % step keeps that comparison within 2 % while
+    a distant, slowly changing contact no longer rewrites its CLIPS fact every cycle.
+    """
+    v = np.asarray(v, dtype=float)
+    a = np.abs(v)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        big = np.sign(v) * np.exp(np.round(np.log(a) / _LOG_STEP) * _LOG_STEP)
+    small_step = floor * REL_STEP
+    out = np.where(a >= floor, big, np.round(v / small_step) * small_step)
+    return np.where(np.isfinite(v), out, v)
+
+
+POSITION_STEP_YD = 25.0  # x, y reach CLIPS to the nearest 25 yd (the built-in rules use ranges, not x/y)
 
 
 def _finite(a):
     return np.where(np.isfinite(a), a, FAR)
+
+
+def _dist(a):
+    return _finite(quantise(a, FLOOR["yd"]))
 
 
 def ship_inputs(fleet: Fleet) -> dict:
@@ -22,30 +47,31 @@ def ship_inputs(fleet: Fleet) -> dict:
     has_goal = np.isfinite(fleet.goal_x)
     return {
         "id": fleet.ids, "cls": fleet.classes, "ood": fleet.ood,
-        "x": s.x, "y": s.y, "heading": s.heading, "speed": fleet.speed_kts,
+        "x": np.round(s.x / POSITION_STEP_YD) * POSITION_STEP_YD,
+        "y": np.round(s.y / POSITION_STEP_YD) * POSITION_STEP_YD, "heading": s.heading, "speed": fleet.speed_kts,
         "ordered_heading": s.ordered_heading, "ordered_speed": s.ordered_speed,
         "max_speed": fleet.max_speed, "length": fleet.length, "tactical_diameter": fleet.tactical_diameter,
         "goal_x": np.where(has_goal, fleet.goal_x, 0.0), "goal_y": np.where(has_goal, fleet.goal_y, 0.0),
         "has_goal": has_goal, "goal_bearing": np.where(has_goal, goal_bearing, 0.0),
-        "goal_range": np.where(has_goal, goal_range, FAR),
+        "goal_range": np.where(has_goal, quantise(goal_range, FLOOR["yd"]), FAR),
     }
 
 
 def contact_inputs(con: ContactTable, heading: np.ndarray, speed: np.ndarray) -> dict:
     return {
-        "own": con.own, "other": con.other, "range": con.range_yd, "true_bearing": con.true_bearing,
-        "rel_bearing": con.rel_bearing, "target_angle": con.target_angle, "cpa": con.cpa_yd,
-        "tcpa": _finite(con.tcpa_s), "intercept_range": _finite(con.intercept_range_yd),
+        "own": con.own, "other": con.other, "range": _dist(con.range_yd), "true_bearing": con.true_bearing,
+        "rel_bearing": con.rel_bearing, "target_angle": con.target_angle, "cpa": _dist(con.cpa_yd),
+        "tcpa": _finite(quantise(con.tcpa_s, FLOOR["s"])), "intercept_range": _dist(con.intercept_range_yd),
         "other_heading": heading[con.other], "other_speed": speed[con.other],
     }
 
 
 def shore_inputs(sh: ShoreTable) -> dict:
-    out = {"ahead_range": _finite(sh.ahead_range_yd), "fwd_range": _finite(sh.point_range_yd),
-           "fwd_rel_bearing": np.nan_to_num(sh.point_rel_bearing), "nearest_range": _finite(sh.nearest_yd)}
+    out = {"ahead_range": _dist(sh.ahead_range_yd), "fwd_range": _dist(sh.point_range_yd),
+           "fwd_rel_bearing": np.nan_to_num(sh.point_rel_bearing), "nearest_range": _dist(sh.nearest_yd)}
     for side, sign in (("stbd", 1), ("port", -1)):
         for ang in (30, 60, 90):
-            out[f"clear_{side}_{ang}"] = _finite(sh.ray(sign * ang))
+            out[f"clear_{side}_{ang}"] = _dist(sh.ray(sign * ang))
     return out
 
 

@@ -1,0 +1,1 @@
+"""Benchmarks: open-water traffic scenarios and the `oodsim bench` command."""

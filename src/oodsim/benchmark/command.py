@@ -1,0 +1,92 @@
+"""`oodsim bench --ships N --duration S`: open-water traffic throughput against the baseline loop."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import platform
+import resource
+import sys
+import time
+from pathlib import Path
+
+from ..errors import UserError
+from .traffic import traffic_scenario
+
+BASELINE = Path(__file__).resolve().parents[3] / "bench" / "baseline.py"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "bench", help="measure OOD throughput on open-water traffic (and the baseline loop)",
+        description="Run N OOD ships transiting between random goals and report throughput. The "
+        "baseline (bench/baseline.py: all-pairs contacts, facts asserted one by one each cycle) runs "
+        "the same traffic on a shorter slice in the same process. Prints one JSON object last.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--ships", type=int, default=1000, help="number of OOD ships")
+    p.add_argument("--duration", type=float, default=60.0, help="simulated seconds")
+    p.add_argument("--physics-hz", type=float, default=30.0, help="physics steps per simulated second")
+    p.add_argument("--decision-hz", type=float, default=10.0, help="decisions per ship per simulated second")
+    p.add_argument("--baseline-seconds", type=float, default=2.0,
+                   help="simulated seconds of the baseline slice (0 = skip)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _load_baseline():
+    if not BASELINE.exists():
+        return None
+    spec = importlib.util.spec_from_file_location("oodsim_bench_baseline", BASELINE)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def peak_rss_mb() -> float:
+    """Peak resident set size of this process (Linux ru_maxrss is in KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def run(args) -> int:
+    from ..sim.simulation import SimOptions, Simulation
+
+    if args.ships < 1:
+        raise UserError(f"--ships: {args.ships} is not allowed; expected at least 1")
+    for name in ("duration", "physics_hz", "decision_hz"):
+        if not getattr(args, name) > 0:
+            raise UserError(f"--{name.replace('_', '-')}: expected a number > 0")
+    scenario = traffic_scenario(args.ships, seed=args.seed, duration=args.duration)
+    sim = Simulation(scenario, SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz))
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=int(args.duration), unit="sim s", desc=f"{args.ships} ships", file=sys.stderr, leave=False)
+    start = time.perf_counter()
+    sim.run(args.duration, progress=(lambda t: bar.update(int(t) - bar.n)) if bar else None)
+    wall = time.perf_counter() - start
+    if bar:
+        bar.close()
+    decisions = args.ships * sim.stats.decision_cycles
+    result = {
+        "ships": args.ships, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
+        "realtime_factor": round(sim.t / wall, 2), "physics_hz": args.physics_hz,
+        "decision_hz": args.decision_hz, "ship_decisions_per_s": round(decisions / wall, 1),
+        "baseline_ship_decisions_per_s": None, "speedup_vs_baseline": None,
+        "orders": sim.stats.orders, "collisions": sim.stats.collisions,
+        "min_separation_yd": round(sim.stats.min_separation_yd, 1),
+    }
+    baseline = _load_baseline() if args.baseline_seconds > 0 else None
+    if baseline is not None:
+        b = baseline.run_baseline(traffic_scenario(args.ships, seed=args.seed), args.baseline_seconds,
+                                  args.physics_hz, args.decision_hz)
+        result["baseline_ship_decisions_per_s"] = round(b["ship_decisions_per_s"], 1)
+        result["speedup_vs_baseline"] = round(result["ship_decisions_per_s"] / b["ship_decisions_per_s"], 2)
+    elif args.baseline_seconds > 0:
+        result["baseline_note"] = f"{BASELINE} not found (run from a source checkout)"
+    result["peak_rss_mb"] = round(peak_rss_mb(), 1)
+    result["machine"] = f"{platform.processor() or platform.machine()}, {platform.system()} {platform.release()}"
+    print(json.dumps(result))
+    return 0
