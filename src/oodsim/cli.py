@@ -18,6 +18,7 @@ COMMANDS = [
     "sim.command",
     "trials.command",
     "dis.command",
+    "evaluate.command",
     "benchmark.command",
 ]
 

@@ -1,0 +1,1 @@
+"""Safety evaluation: Monte Carlo runs, near misses, COLREG scoring per encounter, the Imazu table."""

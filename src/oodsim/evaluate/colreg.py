@@ -1,0 +1,275 @@
+"""Encounters found in the tracks, and COLREG scores (Rules 8, 14, 15, 17) from orders + tracks.
+
+An encounter is a run of samples where a pair has risk of collision by the rules' own test
+(range < act_range, CPA < cpa_risk, 0 <= TCPA < tcpa_act), gaps up to `MERGE_GAP_S` merged, up to
+the closest approach that follows.  The situation is classified from the geometry at its onset.
+How each rule is scored is written out in docs/eval.md.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..ood.params import DEFAULT_PARAMS
+from ..units import heading_vector, norm180
+from .tracks import PairGeometry, Tracks, classify, episodes, pair_geometry
+
+MERGE_GAP_S = 120.0  # s: risk that lapses for less than this is the same encounter
+MIN_TURN_DEG = 5.0  # an order turning less than this is not a course alteration
+MIN_SPEED_KT = 1.0  # ... changing speed by less than this is not a speed alteration
+RULE8_TURN_DEG = 30.0  # Rule 8: readily apparent course alteration
+RULE8_SPEED_FRACTION = 0.25  # ... or a speed change of at least this fraction
+ATTRIBUTED_LEAD_S = 30.0  # an order naming the other may come this long before the track onset
+UNATTRIBUTED_LEAD_S = 2.0  # other orders count from this long before the onset
+TOL_CPA_YD, TOL_TCPA_S = 25.0, 5.0  # tracks (1 Hz) vs the OOD's sensing (10 Hz, deadbands)
+
+_SITUATION = re.compile(r"^\s*(meeting|crossing|overtaking|overtaken|close-quarters)\s*:\s*(\S+?)[,\s]")
+_CLEAR = re.compile(r"^\s*clear of\s+(\S+?)\s*:")
+
+
+def named_vessel(order: dict) -> str | None:
+    """The contact an order's `why` names ("crossing: B bearing ..." or "clear of B: ..."), else None."""
+    why = order.get("why") or ""
+    m = _SITUATION.match(why) or _CLEAR.match(why)
+    return m.group(2 if m.re is _SITUATION else 1) if m else None
+
+
+def course_change(order: dict) -> float:
+    """Signed alteration of the ordered course, degrees (+ = starboard)."""
+    try:
+        return float(norm180(float(order["heading"]) - float(order["prev_heading"])))
+    except (KeyError, TypeError, ValueError):
+        return 0.0
+
+
+def speed_change(order: dict) -> float:
+    """Change of the ordered speed, knots."""
+    try:
+        return float(order["speed"]) - float(order["prev_speed"])
+    except (KeyError, TypeError, ValueError):
+        return 0.0
+
+
+def is_avoiding(order: dict) -> bool:
+    """An order from the COLREG rules that avoids (not a resume after the encounter)."""
+    rules = [str(r) for r in order.get("rules") or []]
+    return (any(r.startswith("colreg-") for r in rules) and not any("resume" in r for r in rules)
+            and not _CLEAR.match(order.get("why") or ""))
+
+
+def is_navigational(order: dict) -> bool:
+    """An order that only grounding avoidance (shore/zone rules) gave: excused under Rule 2(b)."""
+    rules = [str(r) for r in order.get("rules") or []]
+    return bool(rules) and all(r.startswith(("shore-", "zone-")) for r in rules)
+
+
+def orders_by_ship(events) -> dict:
+    """Order events per entity, sorted by time."""
+    out: dict = {}
+    for ev in events:
+        if ev.get("kind") == "order" and "t" in ev:
+            out.setdefault(ev.get("entity"), []).append(ev)
+    for v in out.values():
+        v.sort(key=lambda e: float(e["t"]))
+    return out
+
+
+def first_alteration(orders, other: str, t0: float, t1: float, course_only: bool = False):
+    """First order in [t0, t1] that alters course (or speed) and is not about a third vessel."""
+    for o in orders:
+        t = float(o["t"])
+        named = named_vessel(o)
+        lead = ATTRIBUTED_LEAD_S if named == other else UNATTRIBUTED_LEAD_S
+        if t < t0 - lead or t > t1:
+            continue
+        if named is not None and named != other:
+            continue
+        turned = abs(course_change(o)) >= MIN_TURN_DEG
+        if turned or (not course_only and abs(speed_change(o)) >= MIN_SPEED_KT):
+            return o
+    return None
+
+
+def first_avoiding(orders, other: str, t0: float, t1: float):
+    """First COLREG avoiding order about `other` in the window."""
+    for o in orders:
+        t = float(o["t"])
+        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o) and named_vessel(o) in (other, None):
+            return o
+    return None
+
+
+def _score(outcome: str, ship: str, detail: str, t=None) -> dict:
+    return {"ship": ship, "outcome": outcome, "detail": detail, "t": None if t is None else round(float(t), 1)}
+
+
+def _describe(o: dict) -> str:
+    rules = ",".join(o.get("rules") or []) or "?"
+    return (f"t={float(o['t']):.0f}s course {course_change(o):+.0f}°, speed {speed_change(o):+.1f} kt ({rules})")
+
+
+def score_rule8(ship, orders, other, t0, t1, tr: Tracks) -> dict:
+    """Rule 8: the first avoiding action is a course change >= 30° or a substantial speed change."""
+    o = first_avoiding(orders, other, t0, t1)
+    if o is None:
+        return _score("na", ship, "no avoiding order")
+    dc, ds = abs(course_change(o)), abs(speed_change(o))
+    prev = max(float(o.get("prev_speed") or 0.0), 0.1)
+    k0 = tr.index_at(float(o["t"]))
+    k1 = tr.index_at(float(o["t"]) + 300.0)
+    achieved = float(np.max(np.abs(norm180(tr.heading[ship][k0:k1 + 1] - tr.heading[ship][k0])))) if k1 >= k0 else 0.0
+    ok = dc >= RULE8_TURN_DEG - 0.05 or ds / prev >= RULE8_SPEED_FRACTION
+    return _score("pass" if ok else "fail", ship, f"{_describe(o)}; turned {achieved:.0f}° in 5 min", o["t"])
+
+
+def score_rule14(ship, orders, other, t0, t1, closest_yd, params) -> dict:
+    """Rule 14 (head-on): the first course alteration is to starboard."""
+    o = first_alteration(orders, other, t0, t1, course_only=True)
+    if o is None:
+        if closest_yd < params["cpa_danger"]:
+            return _score("fail", ship, f"no course alteration, closest {closest_yd:,.0f} yd")
+        return _score("na", ship, f"no course alteration needed (closest {closest_yd:,.0f} yd)")
+    if course_change(o) > 0:
+        return _score("pass", ship, _describe(o), o["t"])
+    if is_navigational(o):
+        return _score("excused", ship, "to port for the shore: " + _describe(o), o["t"])
+    return _score("fail", ship, "to port: " + _describe(o), o["t"])
+
+
+def crossed_ahead(tr: Tracks, give_way: str, stand_on: str, t0: float, t1: float):
+    """Where the give-way ship crossed the stand-on ship's course line: list of (t, along_yd); + = ahead."""
+    k0, k1 = tr.index_at(t0), tr.index_at(t1)
+    e, n = heading_vector(tr.heading[stand_on][k0:k1 + 1])
+    dx = tr.x[give_way][k0:k1 + 1] - tr.x[stand_on][k0:k1 + 1]
+    dy = tr.y[give_way][k0:k1 + 1] - tr.y[stand_on][k0:k1 + 1]
+    along, lateral = dx * e + dy * n, dx * n - dy * e
+    out = []
+    for i in np.flatnonzero(np.sign(lateral[:-1]) * np.sign(lateral[1:]) < 0):
+        f = lateral[i] / (lateral[i] - lateral[i + 1])
+        t = tr.t[k0 + i] + f * (tr.t[k0 + i + 1] - tr.t[k0 + i])
+        out.append((float(t), float(along[i] + f * (along[i + 1] - along[i]))))
+    return out
+
+
+def score_rule15(give_way, stand_on, tr: Tracks, t0, t1) -> dict:
+    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship."""
+    crossings = crossed_ahead(tr, give_way, stand_on, t0, t1)
+    ahead = [(t, a) for t, a in crossings if a > 0]
+    if ahead:
+        t, a = ahead[0]
+        return _score("fail", give_way, f"crossed {stand_on}'s course line {a:,.0f} yd ahead of her at t={t:.0f}s", t)
+    if crossings:
+        t, a = crossings[0]
+        return _score("pass", give_way, f"crossed {stand_on}'s course line {-a:,.0f} yd astern at t={t:.0f}s", t)
+    return _score("pass", give_way, f"did not cross {stand_on}'s course line before the closest approach")
+
+
+def score_rule17(stand_on, give_way, orders, geo: PairGeometry, tr: Tracks, k_onset, t0, t1, params,
+                 situation) -> dict:
+    """Rule 17: the stand-on ship's first action comes only when she must act (and not to port
+    for a crossing vessel on her port side)."""
+    o = first_alteration(orders, give_way, t0, t1)
+    if o is None:
+        return _score("pass", stand_on, "held course and speed")
+    if is_navigational(o):
+        return _score("excused", stand_on, "acted for the shore: " + _describe(o), o["t"])
+    ta = float(o["t"])
+    k = tr.index_at(ta)
+    turned = abs(float(norm180(tr.heading[give_way][k] - tr.heading[give_way][k_onset])))
+    slowed = abs(float(tr.speed[give_way][k] - tr.speed[give_way][k_onset]))
+    acted = turned >= params["not_acting_turn"] or slowed >= params["not_acting_speed"]
+    cpa, tcpa = float(geo.cpa_yd[k]), float(geo.tcpa_s[k])
+    if geo.a != stand_on:  # geometry is symmetric in CPA/TCPA; bearings are taken below
+        rel = float(geo.rel_bearing_ba[k])
+    else:
+        rel = float(geo.rel_bearing_ab[k])
+    inside = cpa < params["cpa_risk"] + TOL_CPA_YD and -TOL_TCPA_S <= tcpa <= params["tcpa_stand_on"] + TOL_TCPA_S
+    close = cpa < params["cpa_danger"] + TOL_CPA_YD and tcpa <= params["tcpa_danger"] + TOL_TCPA_S
+    what = f"{_describe(o)} at CPA {cpa:,.0f} yd, TCPA {tcpa / 60:.1f} min; {give_way} had turned {turned:.0f}°"
+    if not (close or (inside and not acted)):
+        why = "give-way vessel was acting" if acted and inside else "too early"
+        return _score("fail", stand_on, f"{why}: {what}", ta)
+    if situation == "crossing" and rel >= 180.0 and course_change(o) <= -MIN_TURN_DEG:
+        return _score("fail", stand_on, f"turned to port for a vessel on her port side: {what}", ta)
+    return _score("pass", stand_on, what, ta)
+
+
+def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometry, int, int, int]]:
+    """(pair geometry, onset, risk end, closest-approach index) for every encounter of a pair with an OOD ship."""
+    p = {**DEFAULT_PARAMS, **(params or {})}
+    dt = float(np.median(np.diff(tr.t))) if len(tr.t) > 1 else 1.0
+    out = []
+    ids = tr.surface_ids()
+    for i, a in enumerate(ids):
+        for b in ids[i + 1:]:
+            if a not in ood and b not in ood:
+                continue
+            g = pair_geometry(tr, a, b)
+            risk = ((g.range_yd < p["act_range"]) & (g.cpa_yd < p["cpa_risk"]) & (g.tcpa_s >= 0)
+                    & (g.tcpa_s < p["tcpa_act"]))
+            eps = episodes(risk, max_gap=int(round(MERGE_GAP_S / dt)))
+            for j, (s, e) in enumerate(eps):
+                limit = min(eps[j + 1][0] if j + 1 < len(eps) else len(tr.t),
+                            e + int(round(p["tcpa_act"] / dt)) + 1, len(tr.t))
+                k = s + int(np.argmin(g.range_yd[s:limit]))
+                out.append((g, s, e, k))
+    return out
+
+
+def score_encounters(tr: Tracks, events, ood, params=None) -> list[dict]:
+    """Every encounter with its situation, closest approach and Rule 8/14/15/17 scores."""
+    p = {**DEFAULT_PARAMS, **(params or {})}
+    ood = set(ood)
+    orders = orders_by_ship(events)
+    out = []
+    for g, s, e, k in find_encounters(tr, ood, p):
+        a, b = g.a, g.b
+        sit = classify(g.rel_bearing_ab[s], g.rel_bearing_ba[s], p["meet_sector"], p["stern_sector"])
+        sit_b = classify(g.rel_bearing_ba[s], g.rel_bearing_ab[s], p["meet_sector"], p["stern_sector"])
+        t0, t1 = float(tr.t[s]), float(tr.t[k])
+        closest = float(g.range_yd[k])
+        rec = {"a": a, "b": b, "t_onset": round(t0, 1), "t_closest": round(t1, 1),
+               "closest_yd": round(closest, 1), "situation": sit, "give_way": None, "stand_on": None,
+               "ood_view": {}, "scores": {"rule8": [], "rule14": [], "rule15": [], "rule17": []}}
+        for ship, other in ((a, b), (b, a)):
+            first = first_avoiding(orders.get(ship, []), other, t0, t1)
+            if first is not None:
+                rec["ood_view"][ship] = (first.get("rules") or ["?"])[0]
+        roles = {"crossing-starboard": (a, b), "crossing-port": (b, a), "overtaking": (a, b), "overtaken": (b, a)}
+        mirror = {"crossing-starboard": "crossing-port", "crossing-port": "crossing-starboard",
+                  "overtaking": "overtaken", "overtaken": "overtaking", "head-on": "head-on", "none": "none"}
+        if sit in roles and sit_b == mirror[sit]:
+            rec["give_way"], rec["stand_on"] = roles[sit]
+        elif sit != "head-on":
+            rec["situation"] = f"{sit} (ambiguous: {b} sees {sit_b})"
+        for ship, other in ((a, b), (b, a)):
+            if ship in ood:
+                rec["scores"]["rule8"].append(score_rule8(ship, orders.get(ship, []), other, t0, t1, tr))
+        if sit == "head-on":
+            for ship, other in ((a, b), (b, a)):
+                if ship in ood:
+                    rec["scores"]["rule14"].append(
+                        score_rule14(ship, orders.get(ship, []), other, t0, t1, closest, p))
+        gw, so = rec["give_way"], rec["stand_on"]
+        if gw is not None and sit.startswith("crossing") and gw in ood:
+            rec["scores"]["rule15"].append(score_rule15(gw, so, tr, t0, t1 + 10.0))
+        if so is not None and so in ood:
+            rec["scores"]["rule17"].append(score_rule17(so, gw, orders.get(so, []), g, tr, s, t0, t1, p,
+                                                        "crossing" if sit.startswith("crossing") else "overtaking"))
+        out.append(rec)
+    return out
+
+
+def tally(encounters) -> dict:
+    """Per rule: pass/fail/excused/na counts and the pass rate (pass / (pass + fail))."""
+    out = {}
+    for rule in ("rule8", "rule14", "rule15", "rule17"):
+        c = {"pass": 0, "fail": 0, "excused": 0, "na": 0}
+        for enc in encounters:
+            for sc in enc["scores"][rule]:
+                c[sc["outcome"]] += 1
+        judged = c["pass"] + c["fail"]
+        out[rule] = {**c, "pass_rate": round(c["pass"] / judged, 3) if judged else None}
+    return out
