@@ -20,6 +20,7 @@ COMMANDS = [
     "dis.command",
     "evaluate.command",
     "benchmark.command",
+    "viewer.command",
 ]
 
 
