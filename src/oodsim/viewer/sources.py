@@ -1,0 +1,473 @@
+"""What the viewer shows: a live simulation, a finished run, or a DIS exercise, each in its own thread.
+
+A Source owns its thread and its state; browsers talk to it only through `submit(cmd)` (a validated
+command, answered through a Future) and read it only through the Hub.  The thread paces itself
+against the wall clock and never blocks on a client.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import csv
+import math
+import queue
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from . import frames
+from .hub import Hub
+
+FRAME_HZ = 20.0  # state frames per wall second (the issue asks for >= 10)
+STEP_BUDGET_S = 0.04  # wall time the loop may spend stepping before it publishes again
+TRAILS_EVERY_S = 1.0  # wall seconds between frames that carry the full trails
+
+
+class Source:
+    """Base: pacing loop, pause/rate, command inbox, frame publishing."""
+
+    mode = "base"
+    controls: tuple = ("pause", "rate")
+
+    def __init__(self, hub: Hub | None = None, rate: float = 1.0, frame_hz: float = FRAME_HZ):
+        self.hub = hub or Hub()
+        self.rate = float(rate)
+        self.paused = False
+        self.frame_hz = float(frame_hz)
+        self.error: str | None = None
+        self.achieved_rate = 0.0
+        self._inbox: queue.Queue = queue.Queue()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, name=f"oodsim-{self.mode}", daemon=True)
+        self._last_trails = -math.inf
+
+    # -- life cycle -----------------------------------------------------------------------------
+    def start(self) -> "Source":
+        self.hub.world = self.world()
+        self.hub.publish(self.frame(trails=True))
+        self._thread.start()
+        return self
+
+    def stop(self, timeout: float = 5.0) -> None:
+        self._stop.set()
+        if self._thread.is_alive() and threading.current_thread() is not self._thread:
+            self._thread.join(timeout)
+        self.close()
+
+    def close(self) -> None:
+        """Release sockets and files (after the thread has stopped)."""
+
+    @property
+    def running(self) -> bool:
+        return self._thread.is_alive()
+
+    # -- commands (called from the server's event loop) -------------------------------------------
+    def submit(self, cmd: dict) -> concurrent.futures.Future:
+        """Queue a validated command for the source's thread; the Future gets its reply or UserError."""
+        fut: concurrent.futures.Future = concurrent.futures.Future()
+        if not self.running:
+            fut.set_exception(UserError("the simulation is not running"))
+        else:
+            self._inbox.put((cmd, fut))
+        return fut
+
+    def _drain(self) -> None:
+        while True:
+            try:
+                cmd, fut = self._inbox.get_nowait()
+            except queue.Empty:
+                return
+            try:
+                fut.set_result(self.apply(cmd))
+            except UserError as exc:
+                fut.set_exception(exc)
+            except Exception as exc:  # a bug must not kill the loop; the browser hears about it
+                traceback.print_exc(file=sys.stderr)
+                fut.set_exception(UserError(f"{cmd['cmd']}: internal error ({exc.__class__.__name__})"))
+
+    def apply(self, cmd: dict) -> dict:
+        """Carry out one command in the source's thread; returns the acknowledgement fields."""
+        name = cmd["cmd"]
+        if name not in self.controls:
+            raise UserError(f"{name}: not available when viewing {self.describe()}")
+        if name == "pause":
+            self.paused = bool(cmd.get("paused", not self.paused))
+            return {"paused": self.paused}
+        if name == "rate":
+            self.rate = float(cmd["rate"])
+            return {"rate": self.rate}
+        raise UserError(f"{name}: not available when viewing {self.describe()}")
+
+    def describe(self) -> str:
+        return self.mode
+
+    # -- the loop -------------------------------------------------------------------------------
+    def _loop(self) -> None:
+        period = 1.0 / self.frame_hz
+        last = time.perf_counter()
+        next_frame = last
+        window_t, window_sim = last, self.sim_time
+        while not self._stop.is_set():
+            self._drain()
+            now = time.perf_counter()
+            wall_dt, last = min(now - last, 1.0), now
+            if not self.paused and self.error is None:
+                try:
+                    self.advance(wall_dt * self.rate, now + STEP_BUDGET_S)
+                except Exception as exc:
+                    traceback.print_exc(file=sys.stderr)
+                    self.error = f"{exc.__class__.__name__}: {exc}"
+            now = time.perf_counter()
+            if now - window_t >= 1.0:
+                self.achieved_rate = (self.sim_time - window_sim) / (now - window_t)
+                window_t, window_sim = now, self.sim_time
+            if now >= next_frame:
+                want_trails = now - self._last_trails >= TRAILS_EVERY_S
+                if want_trails:
+                    self._last_trails = now
+                try:
+                    self.hub.publish(self.frame(trails=want_trails))
+                except Exception as exc:
+                    traceback.print_exc(file=sys.stderr)
+                    self.error = f"{exc.__class__.__name__}: {exc}"
+                next_frame = max(next_frame + period, now)
+            self._stop.wait(max(0.0, min(next_frame - time.perf_counter(), period / 2)))
+
+    def _frame_head(self) -> dict:
+        return {"type": "frame", "mode": self.mode, "t": round(self.sim_time, 2), "rate": self.rate,
+                "achieved_rate": round(self.achieved_rate, 2), "paused": self.paused,
+                "finished": self.finished, "error": self.error, "clients": self.hub.clients}
+
+    # -- for subclasses -------------------------------------------------------------------------
+    sim_time = 0.0
+    finished = False
+
+    def advance(self, sim_seconds: float, deadline: float) -> None:
+        raise NotImplementedError
+
+    def frame(self, trails: bool = False) -> dict:
+        raise NotImplementedError
+
+    def world(self) -> dict:
+        raise NotImplementedError
+
+
+class _ViewerObserver:
+    """Simulation observer: events go to the hub (and the status words), nothing else."""
+
+    def __init__(self, hub: Hub, status: frames.EventStatus):
+        self.hub, self.status = hub, status
+
+    def on_event(self, sim, record: dict) -> None:
+        self.status.on_event(record)
+        self.hub.event(record)
+
+    def on_step(self, sim) -> None:
+        pass
+
+
+class LiveSource(Source):
+    """A Simulation stepped in real time x rate; browser commands go through `Simulation.command`."""
+
+    mode = "live"
+    controls = ("pause", "rate", "land", "hover", "launch", "fire")
+
+    def __init__(self, sim, hub: Hub | None = None, rate: float = 1.0, duration: float | None = None,
+                 frame_hz: float = FRAME_HZ, extra_observers=()):
+        super().__init__(hub, rate, frame_hz)
+        self.sim = sim
+        self.duration = float(duration if duration is not None else sim.scenario.duration)
+        self.status = frames.EventStatus()
+        self.trails = frames.Trails()
+        self._owed = 0.0
+        self._extra = list(extra_observers)
+        sim.observers.append(_ViewerObserver(self.hub, self.status))
+        sim.observers.extend(self._extra)
+
+    def describe(self) -> str:
+        return f"scenario {self.sim.scenario.name}"
+
+    @property
+    def sim_time(self) -> float:
+        return self.sim.t
+
+    @property
+    def finished(self) -> bool:
+        return self.sim.t >= self.duration - 1e-9
+
+    def world(self) -> dict:
+        sc = self.sim.scenario
+        return frames.world_message("live", sc.name, sc.world, sc.chart, sc.area, controls=list(self.controls),
+                                    duration=self.duration, seed=sc.seed)
+
+    def advance(self, sim_seconds: float, deadline: float) -> None:
+        dt = self.sim.dt
+        self._owed = min(self._owed + sim_seconds, self.duration - self.sim.t)
+        while self._owed >= dt / 2 and not self.finished:
+            self.sim.step()
+            self._owed -= dt
+            if time.perf_counter() > deadline:  # falling behind: drop the debt, report the real rate
+                self._owed = 0.0
+                break
+
+    def frame(self, trails: bool = False) -> dict:
+        rows = frames.sim_entities(self.sim, self.status)
+        self.trails.update(self.sim.t, rows)
+        out = {**self._frame_head(), "entities": rows, "cpa": frames.cpa_rows(self.sim)}
+        if trails:
+            out["trails"] = self.trails.as_dict()
+        return out
+
+    # -- commands ---------------------------------------------------------------------------------
+    def _rows(self) -> list[dict]:
+        return frames.sim_entities(self.sim, self.status)
+
+    def _first(self, cls: str, what: str, order: str) -> str:
+        for r in self._rows():
+            if r["cls"] == cls and not r.get("remote"):
+                return r["id"]
+        raise UserError(f"{order}: no {what} ({cls}) in scenario {self.sim.scenario.name}")
+
+    def nearest_hostile(self, shooter: str) -> str:
+        rows = self._rows()
+        me = next((r for r in rows if r["id"] == shooter), None)
+        if me is None:
+            raise UserError(f"fire: unknown entity {shooter!r}")
+        hostile = [r for r in rows if r["side"] == "hostile" and r["status"] != "destroyed" and r["cls"] != "SAM"]
+        if not hostile:
+            raise UserError(f"fire: no hostile contact for {shooter} to fire at")
+        return min(hostile, key=lambda r: math.hypot(r["x"] - me["x"], r["y"] - me["y"]))["id"]
+
+    def apply(self, cmd: dict) -> dict:
+        name = cmd["cmd"]
+        if name in ("pause", "rate"):
+            return super().apply(cmd)
+        if name in ("land", "hover", "launch"):
+            helo = cmd.get("entity") or self._first("HELO", "helicopter", name)
+            on = cmd.get("on")
+            if name == "land" and on is None:
+                on = self._first("CV", "carrier", name)
+            elif name == "hover" and on is None:
+                on = self._first("CG", "cruiser", name)
+            rec = self.sim.command(helo, name, on=on)
+        elif name == "fire":
+            shooter = cmd.get("entity") or self._first("CG", "cruiser", name)
+            target = cmd.get("target") or self.nearest_hostile(shooter)
+            rec = self.sim.command(shooter, "fire", target=target)
+        else:
+            return super().apply(cmd)
+        return {"command": {k: v for k, v in rec.items() if v is not None}}
+
+    def close(self) -> None:
+        for obs in self._extra:
+            if callable(getattr(obs, "close", None)):
+                obs.close(self.sim)
+
+
+# ------------------------------------------------------------------------------------------ replay
+TRACK_FIELDS = ("t", "x", "y", "z", "heading", "speed")
+
+
+def read_run_tracks(run_dir: Path) -> dict:
+    """tracks.csv -> {id: {"class": str, "t", "x", "y", "z", "heading", "speed": arrays}} (bad rows skipped)."""
+    cols: dict = {}
+    with open(Path(run_dir) / "tracks.csv", newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            try:
+                vals = [float(row.get(k) or 0.0) if k in ("z", "speed") else float(row[k]) for k in TRACK_FIELDS]
+            except (TypeError, ValueError, KeyError):
+                continue
+            c = cols.setdefault(row.get("id", "?"), {"class": row.get("class", "?"), **{k: [] for k in TRACK_FIELDS}})
+            for k, v in zip(TRACK_FIELDS, vals):
+                c[k].append(v)
+    return {i: {"class": c["class"], **{k: np.array(c[k]) for k in TRACK_FIELDS}} for i, c in cols.items()}
+
+
+class ReplaySource(Source):
+    """A finished run (tracks.csv + events.jsonl) played back with pause, rate and a time slider."""
+
+    mode = "replay"
+    controls = ("pause", "rate", "seek")
+
+    def __init__(self, run_dir: Path, hub: Hub | None = None, rate: float = 1.0, frame_hz: float = FRAME_HZ,
+                 scenario=None):
+        from ..outputs.recorder import read_events
+
+        super().__init__(hub, rate, frame_hz)
+        self.run_dir = Path(run_dir)
+        if not (self.run_dir / "tracks.csv").exists() or not (self.run_dir / "events.jsonl").exists():
+            raise UserError(f"--replay {run_dir}: not a run folder (expected tracks.csv and events.jsonl "
+                            "written by `oodsim run --out`)")
+        self.tracks = read_run_tracks(self.run_dir)
+        if not self.tracks:
+            raise UserError(f"--replay {run_dir}: tracks.csv has no track rows")
+        self.events = sorted((e for e in read_events(self.run_dir) if isinstance(e.get("t"), (int, float))),
+                             key=lambda e: e["t"])
+        self.t0 = min(float(tr["t"][0]) for tr in self.tracks.values())
+        self.t1 = max(float(tr["t"][-1]) for tr in self.tracks.values())
+        self.scenario = scenario if scenario is not None else self._scenario_of_run()
+        self.t = self.t0
+        self._ev_next = 0
+        self.status = frames.EventStatus()
+        self.trails = frames.Trails()
+        self._interval = self._track_interval()
+        self._seek(self.t0)
+
+    def describe(self) -> str:
+        return f"the replay of {self.run_dir}"
+
+    def _scenario_of_run(self):
+        """The run's scenario (for its chart or box), if it can still be loaded; None otherwise."""
+        from ..world.scenario import load_scenario
+
+        start = next((e for e in self.events if e.get("kind") == "start"), None)
+        name = start.get("scenario") if start else None
+        if not name:
+            return None
+        try:
+            return load_scenario(str(name))
+        except UserError:
+            return None
+
+    def _track_interval(self) -> float:
+        d = [np.diff(tr["t"]) for tr in self.tracks.values() if len(tr["t"]) > 1]
+        d = np.concatenate(d) if d else np.array([1.0])
+        d = d[d > 0]
+        return float(np.median(d)) if len(d) else 1.0
+
+    @property
+    def sim_time(self) -> float:
+        return self.t
+
+    @property
+    def finished(self) -> bool:
+        return self.t >= self.t1 - 1e-9
+
+    def world(self) -> dict:
+        sc = self.scenario
+        name = sc.name if sc is not None else self.run_dir.name
+        return frames.world_message("replay", name, sc.world if sc else None, sc.chart if sc else None,
+                                    sc.area if sc else None, controls=list(self.controls),
+                                    replay={"t0": self.t0, "t1": self.t1, "run": str(self.run_dir)})
+
+    def apply(self, cmd: dict) -> dict:
+        if cmd["cmd"] == "seek":
+            self._seek(min(max(float(cmd["t"]), self.t0), self.t1))
+            return {"t": self.t}
+        return super().apply(cmd)
+
+    def _seek(self, t: float) -> None:
+        self.t = t
+        self._ev_next = int(np.searchsorted([e["t"] for e in self.events], t, side="right"))
+        past = self.events[: self._ev_next]
+        self.status = frames.EventStatus()
+        for e in past:
+            self.status.on_event(e)
+        self.hub.reset_events(past)
+        history = {}
+        for ident, tr in self.tracks.items():
+            sel = (tr["t"] <= t) & (tr["t"] >= t - frames.TRAIL_DT_S * frames.TRAIL_POINTS)
+            idx = np.flatnonzero(sel)[:: max(1, int(round(frames.TRAIL_DT_S / self._interval)))]
+            if len(idx) and t - tr["t"][-1] <= 2 * self._interval:
+                history[ident] = [[round(float(tr[k][i]), 1) for k in ("x", "y", "z")] for i in idx]
+        self.trails.reset(history)
+        self.trails._next = t + frames.TRAIL_DT_S
+        self._last_trails = -math.inf
+
+    def advance(self, sim_seconds: float, deadline: float) -> None:
+        self.t = min(self.t + sim_seconds, self.t1)
+        while self._ev_next < len(self.events) and self.events[self._ev_next]["t"] <= self.t:
+            e = self.events[self._ev_next]
+            self.status.on_event(e)
+            self.hub.event(e)
+            self._ev_next += 1
+        if self.finished:
+            self.paused = True
+
+    def rows_at(self, t: float) -> list[dict]:
+        """Entities interpolated to time t (absent before their first row and after their last)."""
+        rows = []
+        for ident, tr in self.tracks.items():
+            ts = tr["t"]
+            if t < ts[0] - 1e-9 or t > ts[-1] + 1.5 * self._interval:
+                continue
+            vals = {k: float(np.interp(t, ts, tr[k])) for k in ("x", "y", "z", "speed")}
+            k = int(np.clip(np.searchsorted(ts, t) - 1, 0, len(ts) - 1))
+            k1 = min(k + 1, len(ts) - 1)
+            h0, h1 = tr["heading"][k], tr["heading"][k1]
+            w = 0.0 if k1 == k or ts[k1] == ts[k] else float(np.clip((t - ts[k]) / (ts[k1] - ts[k]), 0, 1))
+            heading = (h0 + w * (((h1 - h0) + 180.0) % 360.0 - 180.0)) % 360.0
+            cls = tr["class"]
+            default = frames.surface_status(vals["speed"]) if cls in frames.SHIP_CLASSES else "airborne"
+            rows.append(frames.entity_row(ident, cls, vals["x"], vals["y"], vals["z"], heading, vals["speed"],
+                                          self.status.get(ident, default)))
+        return rows
+
+    def frame(self, trails: bool = False) -> dict:
+        rows = self.rows_at(self.t)
+        self.trails.update(self.t, rows)
+        out = {**self._frame_head(), "entities": rows, "cpa": frames.cpa_from_rows(rows),
+               "t0": self.t0, "t1": self.t1}
+        if trails:
+            out["trails"] = self.trails.as_dict()
+        return out
+
+
+# --------------------------------------------------------------------------------------------- DIS
+class DisSource(Source):
+    """Entities heard on a DIS exercise, dead-reckoned to the wall clock; pause freezes the picture."""
+
+    mode = "dis"
+    controls = ("pause",)
+
+    def __init__(self, receiver, hub: Hub | None = None, frame_hz: float = FRAME_HZ, scenario=None,
+                 label: str = "DIS"):
+        super().__init__(hub, 1.0, frame_hz)
+        self.receiver = receiver
+        self.scenario = scenario
+        self.label = label
+        self.status = frames.EventStatus()
+        self.trails = frames.Trails()
+        self._t0 = time.perf_counter()
+        self._rows: list[dict] = []
+
+    def describe(self) -> str:
+        return f"the DIS exercise ({self.label})"
+
+    @property
+    def sim_time(self) -> float:
+        return time.perf_counter() - self._t0
+
+    def world(self) -> dict:
+        sc = self.scenario
+        return frames.world_message("dis", self.label, sc.world if sc else "open", sc.chart if sc else None,
+                                    sc.area if sc else None, controls=list(self.controls))
+
+    def advance(self, sim_seconds: float, deadline: float) -> None:
+        from ..dis.pdus import Fire
+
+        t = self.sim_time
+        self.receiver.poll(t)
+        for te, pdu in self.receiver.events():
+            fire = isinstance(pdu, Fire)
+            who = pdu.firing_id if fire else getattr(pdu, "firing_id", pdu.munition_id)
+            self.hub.event({"t": round(te, 2), "entity": f"DIS-{who}", "kind": "launch" if fire else "impact",
+                            "target": f"DIS-{pdu.target_id}", "source": "dis"})
+        self._rows = frames.remote_rows(self.receiver.snapshot(t))
+
+    def frame(self, trails: bool = False) -> dict:
+        t = self.sim_time
+        self.trails.update(t, self._rows)
+        out = {**self._frame_head(), "entities": self._rows, "cpa": frames.cpa_from_rows(self._rows),
+               "dis": dict(self.receiver.counts)}
+        if trails:
+            out["trails"] = self.trails.as_dict()
+        return out
+
+    def close(self) -> None:
+        self.receiver.close()
