@@ -146,3 +146,14 @@ def test_fixed_ships_take_no_orders(eng):
     s = ships(["A", "B"], [0, 0], [-5000, 5000], [0, 180], [15, 15])
     s["ood"] = np.array([True, False])
     assert [o.ship for o in eng.decide(0.0, s, contacts(s))] == ["A"]
+
+
+def test_stand_on_gives_the_give_way_vessel_time_to_act():
+    # B crosses from A's port side; the encounter starts inside tcpa-stand-on, so only the
+    # stand-on-wait keeps A from acting before B has had a chance to turn
+    eng = OODEngine("open", params={"tcpa_stand_on": 900.0})
+    s = ships(["A", "B"], [0, -5000], [0, 5000], [0, 90], [15, 15], ood=[True, False])
+    assert eng.decide(0.0, s, contacts(s)) == []
+    assert eng.decide(30.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 1.0}) == []  # still waiting
+    late = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
+    assert [o.ship for o in late] == ["A"] and "colreg-stand-on-act-starboard" in late[0].rules

@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from oodsim.ood import BIG, OODEngine
+from oodsim.ood import BIG, DEFAULT_PARAMS, OODEngine
 from test_ood_support import ships
+
+LIMIT = DEFAULT_PARAMS["gnct_factor"] * 1000.0  # get-no-closer-than of a ship with a 1,000-yd tactical diameter
 
 
 @pytest.fixture
@@ -33,7 +35,7 @@ def test_shore_ahead_turns_toward_the_open_side(eng):
     o = eng.decide(0.0, one(), shore=shore(ahead=1000.0, port=300.0))
     assert [(x.ship, x.heading) for x in o] == [("CG-52", 30.0)]
     assert o[0].rules == ["shore-ahead-near-flag", "shore-near-steer-open-side"]
-    assert "shore 1,000 yd ahead (limit 1,500 yd)" in o[0].why
+    assert f"shore 1,000 yd ahead (limit {LIMIT:,.0f} yd)" in o[0].why
     o = OODEngine("lake").decide(0.0, one(), shore=shore(ahead=1000.0, stbd=300.0))
     assert o[0].heading == 330.0  # starboard side blocked: port
 
@@ -45,13 +47,13 @@ def test_open_side_turns_wider_when_the_30_degree_ray_is_blocked(eng):
 
 
 def test_no_order_when_the_shore_is_beyond_get_no_closer_than(eng):
-    assert eng.decide(0.0, one(), shore=shore(ahead=1600.0), zones=zone("I", rel=90.0)) == []
+    assert eng.decide(0.0, one(), shore=shore(ahead=1.05 * LIMIT), zones=zone("I", rel=90.0)) == []
     assert eng.facts("shore-near") == []
 
 
 def test_get_no_closer_than_scales_with_tactical_diameter(eng):
-    assert eng.decide(0.0, one(td=1000.0), shore=shore(ahead=2000.0)) == []
-    assert OODEngine("lake").decide(0.0, one(td=1600.0), shore=shore(ahead=2000.0)) != []  # 2,400 yd
+    assert eng.decide(0.0, one(td=1000.0), shore=shore(ahead=1.05 * LIMIT)) == []
+    assert OODEngine("lake").decide(0.0, one(td=1600.0), shore=shore(ahead=1.05 * LIMIT)) != []  # 1.6 x LIMIT
 
 
 def test_zone_one_turns_a_third_of_the_centre_relative_bearing(eng):
@@ -100,3 +102,23 @@ def test_shore_facts_go_when_shore_data_goes(eng):
     assert len(eng.facts("shore")) == 1 and len(eng.facts("shore-near")) == 1
     eng.decide(1.0, one(), shore=None)
     assert eng.facts("shore") == [] and eng.facts("shore-near") == [] and eng.facts("intent") == []
+
+
+def test_imminent_grounding_outranks_collision_avoidance():
+    from test_ood_support import contacts
+
+    eng = OODEngine("lake")
+    # A must give way to B (crossing from starboard, her avoiding turn is to starboard) ...
+    s = ships(["A", "B"], [0, 4000], [0, 4000], [0, 270], [15, 15], ood=[True, False],
+              tactical_diameter=[1000.0, 1000.0])
+    c = contacts(s)
+    far = shore(ahead=BIG)
+    far = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in far.items()}
+    assert "colreg-crossing-starboard-give-way" in eng.decide(0.0, s, c, shore=far)[0].rules
+    # ... but with the shore 0.4 x get-no-closer-than ahead and open only to port, the shore wins
+    eng = OODEngine("lake")
+    near = shore(ahead=0.4 * LIMIT, stbd=200.0)
+    near = {k: np.concatenate([v, far[k][1:]]) if k != "clear" else np.vstack([v, far[k][1:]])
+            for k, v in near.items()}
+    o = eng.decide(0.0, s, c, shore=near)
+    assert o[0].rules[-1] == "shore-near-steer-open-side" and o[0].heading == 330.0

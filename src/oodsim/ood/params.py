@@ -30,10 +30,12 @@ DEFAULT_PARAMS: dict[str, float] = {
     "slow_factor": 0.5,  # fraction of base speed at close quarters
     "turn_settle": 5.0,  # deg: within this of the ordered heading = turn finished
     # shoreline.clp / zones.clp
-    "gnct_factor": 1.5,  # get-no-closer-than = max(gnct_min, gnct_factor * tactical diameter)
+    "gnct_factor": 2.0,  # get-no-closer-than = max(gnct_min, gnct_factor * tactical diameter)
     "gnct_min": 600.0,  # yd
     "shore_bow_factor": 0.5,  # nearest shore fwd of the beam under this * gnct is near too
     "shore_flank_factor": 0.8,  # shore on a 30-degree bow ray under this * gnct is near too
+    "shore_emergency_factor": 0.5,  # shore under this * gnct: shore avoidance outranks COLREG
+    "stand_on_wait": 60.0,  # s the stand-on vessel gives the give-way vessel to act
     "shore_clear_factor": 1.5,  # a side is open when its ray is clear beyond this * gnct
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
     "zone_divisor": 3.0,  # zones I-III: turn = centre relative bearing / this (seed)
@@ -44,6 +46,36 @@ DEFAULT_PARAMS: dict[str, float] = {
     "goal_slow_range": 2000.0,  # yd
     "goal_slow_speed": 5.0,  # kt
     "goal_arrive": 200.0,  # yd
+    # box.clp (box world)
+    "box_margin": 1500.0,  # yd: depth of the ships' edge boxes inside the area
+    "box_helo_margin": 3000.0,  # yd: depth of the helicopter's (larger) edge boxes
+    "box_tolerance": 45.0,  # deg: ordered heading within this of the inward heading = on station
+    "box_max_left": 150.0,  # deg: largest left turn in one order (longer turns in stages)
+    "box_table": 1.0,  # 1 = the seed's crude collision table, 0 = off (COLREG rules instead)
+    "box_collision_range": 3000.0,  # yd: collision flag range dead ahead (sectors scale it)
+    "box_avoid_offset": 90.0,  # deg: steer this far from the contact's bearing, away from her
+    # helo.clp
+    "helo_speed_factor": 3.0,  # approach at this times the ship's speed (seed) ...
+    "helo_min_approach": 40.0,  # kt: ... and at least this
+    "helo_approach_height": 40.0,  # yd above the deck while approaching
+    "helo_final_range": 60.0,  # yd: inside this of the aim point hold the heading
+    "helo_close_time": 8.0,  # s: closing speed = range / this
+    "helo_align": 15.0,  # deg: heading matched within this
+    "helo_goaround_speed": 60.0,  # kt
+    "helo_astern": 600.0,  # yd: approach point astern of the aim point (Python computes its bearing)
+    "helo_astern_capture": 150.0,  # yd
+    "helo_station_time": 10.0,  # s: close the along-deck offset in about this
+    "helo_lateral_gain": 1.0,  # deg per yd of athwartships offset ...
+    "helo_lateral_max": 20.0,  # deg: ... at most
+    "helo_touchdown": 1.0,  # yd above the deck = on deck
+    "helo_hover_height": 15.0,  # yd above the deck when hovering
+    "helo_launch_altitude": 150.0,  # yd
+    "helo_launch_speed": 100.0,  # kt
+    "helo_launch_tolerance": 5.0,  # yd and kt
+    # missile.clp
+    "missile_pn": 0.0,  # 1 = proportional navigation after the pitch-over, 0 = tail chase (seed)
+    "missile_pn_capture": 20.0,  # deg: PN takes over inside this angle between path and LOS
+    "missile_nav_gain": 4.0,  # N: turn rates = N x line-of-sight rates
 }
 
 # Deadband of each fact slot Python writes: a slot is rewritten only when its value moved by more

@@ -133,15 +133,16 @@
 
 ;;; ---------------------------------------------------------------- adjust the encounter
 (defrule colreg-stand-on-act-starboard
-  "Rule 17 a ii, b, c: the give-way vessel is not keeping clear (she has not changed course or
-   speed, CPA still under cpa-risk, TCPA under tcpa-stand-on; or close quarters): act alone, to
-   starboard -- never to port for a vessel on own port side."
+  "Rule 17 a ii, b, c: the give-way vessel is not keeping clear (stand-on-wait after the encounter
+   began she has not changed course or speed, CPA still under cpa-risk, TCPA under tcpa-stand-on;
+   or close quarters): act alone, to starboard -- never to port for a vessel on own port side."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
-                   (other-heading ?xh0) (other-speed ?xs0) (rules $?r))
+                   (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
   (contact (own ?o) (other ?c) (rel-bearing ?rb&:(>= ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
-  (test (or (not-acting ?xh0 ?xs0 ?xh ?xs) (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
+  (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
+            (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
   =>
   (modify ?e (action steer) (course (norm360 (+ ?bh ?*stand-on-alter*))) (alter ?*stand-on-alter*)
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
@@ -152,10 +153,11 @@
    quarter): turn away from her, to port."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
-                   (other-heading ?xh0) (other-speed ?xs0) (rules $?r))
+                   (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
   (contact (own ?o) (other ?c) (rel-bearing ?rb&:(< ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
-  (test (or (not-acting ?xh0 ?xs0 ?xh ?xs) (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
+  (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
+            (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
   =>
   (modify ?e (action steer) (course (norm360 (- ?bh ?*stand-on-alter*))) (alter (- 0.0 ?*stand-on-alter*))
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")

@@ -1,4 +1,5 @@
-;;; shoreline.clp -- grounding avoidance (lake world): ?*shore* and ?*shore-open*.
+;;; shoreline.clp -- grounding avoidance (lake world): ?*shore* and ?*shore-open*, raised to
+;;; ?*shore-emergency* (above COLREG) when the shore is inside shore-emergency-factor * the limit.
 ;;;
 ;;; The seed's method: the shore along the dead-reckoning line (ahead-range), or the nearest shore
 ;;; point forward of the beam, closer than a "get no closer than" distance -> turn.  Here that
@@ -54,7 +55,7 @@
                               (* ?*shore-clear-factor* ?lim))))))
   =>
   (bind ?hd (steer-or-keep ?h ?oh ?ph))
-  (assert (intent (own ?o) (level ?*shore*) (heading ?hd)
+  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 0)) (heading ?hd)
                   (rules ?fr ?pr shore-near-steer-proposal)
                   (why (format nil "shore %s yd %s (limit %s yd); %s → steer %s"
                                (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph))))))
@@ -70,7 +71,7 @@
   =>
   (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim)))
   (bind ?target (norm360 (+ ?h ?tu)))
-  (assert (intent (own ?o) (level ?*shore-open*) (heading (steer-or-keep ?h ?oh ?target))
+  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore-open* 10)) (heading (steer-or-keep ?h ?oh ?target))
                   (rules ?fr shore-near-steer-open-side)
                   (why (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s"
                                (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu))

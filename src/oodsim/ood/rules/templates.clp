@@ -13,6 +13,8 @@
 ;;; Intent levels; also used as rule saliences so that assessment fires before action.
 (defglobal
   ?*assess* = 1000      ; conclusions and memory: risk, encounters, shore-near, zone proposals
+  ?*shore-emergency* = 450 ; grounding imminent (shore inside shore-emergency-factor * gnct):
+                        ; the certain danger before the possible one (beyond the seed)
   ?*collision* = 400    ; COLREG: give-way steering, stand-on acting alone, close quarters
   ?*shore* = 300        ; grounding avoidance: a zone proposal that is open water
   ?*shore-open* = 290   ; grounding avoidance: turn to the open side (ray-cast clear ranges)
@@ -47,10 +49,12 @@
   ?*not-acting-speed* = 2.0   ; kt: ... and speed less than this is not keeping clear
   ?*slow-factor* = 0.5        ; fraction of base speed at close quarters
   ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
-  ?*gnct-factor* = 1.5        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
+  ?*gnct-factor* = 2.0        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
   ?*gnct-min* = 600.0         ; yd
   ?*shore-bow-factor* = 0.5   ; shore fwd of the beam nearer than this * gnct also counts as near
   ?*shore-flank-factor* = 0.8 ; shore on a 30-degree bow ray nearer than this * gnct: near too
+  ?*shore-emergency-factor* = 0.5 ; shore nearer than this * gnct: shore avoidance outranks COLREG
+  ?*stand-on-wait* = 60.0     ; s: the stand-on vessel gives the give-way vessel this long to act
   ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
   ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
@@ -253,6 +257,11 @@
    then (if (<= ?a 45.0) then ?s30 else (if (<= ?a 75.0) then ?s60 else ?s90))
    else (if (<= ?a 45.0) then ?p30 else (if (<= ?a 75.0) then ?p60 else ?p90))))
 
+(deffunction shore-level "Intent level of a shore turn: ?*shore-emergency* (minus ?below) when the
+  shore is inside shore-emergency-factor * the limit, else ?normal."
+  (?range ?limit ?normal ?below)
+  (if (< ?range (* ?*shore-emergency-factor* ?limit)) then (- ?*shore-emergency* ?below) else ?normal))
+
 (deffunction fmt-yd "Yards as an integer with thousands separators: 3,200."
   (?yd)
   (bind ?n (integer (round ?yd)))
@@ -303,3 +312,195 @@
             (and (>= ?s 0.0) (> (abs (- ?s ?os)) 0.005))))
   =>
   (assert (order (ship ?o) (heading ?h) (speed ?s) (priority ?l) (rules ?r) (why ?w))))
+
+;;; ================================================================ box world, helicopter, missile
+;;; (issue 4; rules in box.clp, helo.clp, missile.clp).  Python owns box, helo, deck, missile and
+;;; threat facts (geometry precomputed: bearings, ranges, deck-frame offsets, line-of-sight rates);
+;;; the rules own box-turn, helo-task, missile-turn, missile-pitch and write air-intent, launch and
+;;; notice facts.  Air entities get their orders through air-intent -> ood-select-air-intent ->
+;;; air-order (Python reads and retracts them), beside the ships' intent -> order.
+
+(defglobal
+  ?*air* = 500          ; helicopter task and missile guidance intents (air entities only)
+  ?*kt-yds* = 0.56261)  ; yd/s in one knot (1852 m / 0.9144 m / 3600 s): not tunable
+
+(defglobal
+  ?*box-margin* = 1500.0        ; yd: depth of the ships' eight edge boxes inside the area
+  ?*box-helo-margin* = 3000.0   ; yd: depth of the helicopter's (larger) edge boxes
+  ?*box-tolerance* = 45.0       ; deg: ordered heading within this of the box's inward heading = on station
+  ?*box-max-left* = 150.0       ; deg: largest left turn in one order (longer ones go in stages)
+  ?*box-table* = 1.0            ; 1 = the seed's bearing/range collision table, 0 = off (COLREG instead)
+  ?*box-collision-range* = 3000.0 ; yd: flag range dead ahead; each sector of the table scales it
+  ?*box-avoid-offset* = 90.0    ; deg: steer this far from the contact's true bearing, away from her
+  ?*helo-speed-factor* = 3.0    ; approach at this times the ship's speed (seed) ...
+  ?*helo-min-approach* = 40.0   ; kt: ... and at least this fast
+  ?*helo-approach-height* = 40.0 ; yd above the deck while approaching or going around
+  ?*helo-final-range* = 60.0    ; yd: inside this of the aim point, hold the heading (no bearing chase)
+  ?*helo-close-time* = 8.0      ; s: closing speed on the aim point = range / this (decelerate in time)
+  ?*helo-align* = 15.0          ; deg: heading matched when within this of the ship's
+  ?*helo-goaround-speed* = 60.0 ; kt: going around to the approach point astern
+  ?*helo-astern* = 600.0        ; yd: the approach point this far astern of the aim point
+  ?*helo-astern-capture* = 150.0 ; yd: approach point reached inside this
+  ?*helo-station-time* = 10.0   ; s: over the deck, close the along-deck offset in about this time
+  ?*helo-lateral-gain* = 1.0    ; deg of heading per yd of athwartships offset over the deck ...
+  ?*helo-lateral-max* = 20.0    ; deg: ... at most
+  ?*helo-touchdown* = 1.0       ; yd above the deck = on deck (ride mode engages)
+  ?*helo-hover-height* = 15.0   ; yd above the deck when hovering over a ship
+  ?*helo-launch-altitude* = 150.0 ; yd: climb to this after a launch ...
+  ?*helo-launch-speed* = 100.0  ; kt: ... and accelerate to this, then fly the box rules
+  ?*helo-launch-tolerance* = 5.0 ; yd and kt: preset values reached within this
+  ?*missile-pn* = 0.0           ; 1 = proportional navigation after the pitch-over, 0 = tail chase
+  ?*missile-pn-capture* = 20.0  ; deg: PN takes over when the flight path is this close to the LOS
+  ?*missile-nav-gain* = 4.0)    ; N of PN: turn rates = N x line-of-sight rates
+
+;;; ---------------------------------------------------------------- facts in (Python owns)
+(deftemplate box "Where an entity is in the box world's operating area (cell none = clear of the edges)."
+  (slot own (type SYMBOL))
+  (slot kind (type SYMBOL) (allowed-symbols ship helo) (default ship))
+  (slot cell (type SYMBOL) (allowed-symbols none NW N NE E SE S SW W) (default none)) ; edge box
+  (slot heading (type FLOAT) (default 0.0))          ; deg true
+  (slot ordered-heading (type FLOAT) (default 0.0))) ; deg true
+
+(deftemplate helo "A helicopter this cycle (ordered values: what it was last told)."
+  (slot id (type SYMBOL))
+  (slot x (type FLOAT) (default 0.0)) (slot y (type FLOAT) (default 0.0))
+  (slot z (type FLOAT) (default 0.0))                ; yd above the sea
+  (slot heading (type FLOAT) (default 0.0))          ; deg true
+  (slot speed (type FLOAT) (default 0.0))            ; kt
+  (slot ordered-heading (type FLOAT) (default 0.0))
+  (slot ordered-speed (type FLOAT) (default 0.0))
+  (slot ordered-altitude (type FLOAT) (default 0.0)) ; yd
+  (slot mode (type SYMBOL) (allowed-symbols fly ride hover) (default fly)) ; as last ordered
+  (slot riding (type SYMBOL) (allowed-symbols no yes) (default no)))       ; on a deck now
+
+(deftemplate deck "A ship's flight deck seen from a helicopter (one per helo and ship)."
+  (slot helo (type SYMBOL))
+  (slot ship (type SYMBOL))
+  (slot class (type SYMBOL) (default OTHER))
+  (slot bearing (type FLOAT) (default 0.0))          ; deg true helo -> the deck's aim point
+  (slot range (type FLOAT) (default 1.0e9))          ; yd, horizontal
+  (slot fwd (type FLOAT) (default 0.0))              ; yd: helo ahead of the aim point (deck frame)
+  (slot stbd (type FLOAT) (default 0.0))             ; yd: helo to starboard of it
+  (slot z (type FLOAT) (default 0.0))                ; yd: deck height above the sea
+  (slot ship-heading (type FLOAT) (default 0.0))     ; deg true
+  (slot ship-speed (type FLOAT) (default 0.0))       ; kt
+  (slot heading-error (type FLOAT) (default 0.0))    ; deg signed: ship heading - helo heading
+  (slot over (type SYMBOL) (allowed-symbols no yes) (default no)) ; inside the deck footprint (x-y)
+  (slot astern-bearing (type FLOAT) (default 0.0))   ; deg true to the approach point astern
+  (slot astern-range (type FLOAT) (default 1.0e9)))  ; yd
+
+(deftemplate missile "A SAM in flight and its target's line of sight."
+  (slot id (type SYMBOL))
+  (slot target (type SYMBOL))
+  (slot phase (type SYMBOL) (allowed-symbols boost guided) (default boost))
+  (slot heading (type FLOAT) (default 0.0))          ; deg true of the flight path
+  (slot pitch (type FLOAT) (default 90.0))           ; deg, flight-path elevation
+  (slot speed (type FLOAT) (default 0.0))            ; kt
+  (slot target-bearing (type FLOAT) (default 0.0))   ; deg true missile -> target
+  (slot target-elevation (type FLOAT) (default 0.0)) ; deg
+  (slot target-range (type FLOAT) (default 1.0e9))   ; yd (slant)
+  (slot bearing-rate (type FLOAT) (default 0.0))     ; deg/s of the line of sight
+  (slot elevation-rate (type FLOAT) (default 0.0))   ; deg/s
+  (slot closing (type FLOAT) (default 0.0))          ; yd/s
+  (slot los-off (type FLOAT) (default 180.0))        ; deg between flight path and line of sight
+  (slot time (type FLOAT) (default 0.0)))            ; s since launch
+
+(deftemplate threat "A hostile air entity seen from a ship (fire control picture)."
+  (slot own (type SYMBOL)) (slot other (type SYMBOL))
+  (slot class (type SYMBOL) (default AIR))
+  (slot range (type FLOAT) (default 1.0e9))          ; yd, slant
+  (slot bearing (type FLOAT) (default 0.0))          ; deg true
+  (slot elevation (type FLOAT) (default 0.0)))       ; deg
+
+(deftemplate box-cell "One of the eight edge boxes (numbered 1-8 clockwise from NW, as the seed's eight
+  rules): the heading that points back toward the centre."
+  (slot cell (type SYMBOL)) (slot number (type INTEGER)) (slot inward (type FLOAT)))
+
+;;; ---------------------------------------------------------------- conclusions and memory (rules own)
+(deftemplate box-collision "The crude table's collision flag for a contact (logical)."
+  (slot own (type SYMBOL)) (slot other (type SYMBOL)))
+
+(deftemplate box-collision-sector "One row of the crude table: contacts bearing from..to (deg rel,
+  clockwise) closer than factor x box-collision-range raise the flag."
+  (slot from (type FLOAT)) (slot to (type FLOAT)) (slot factor (type FLOAT)))
+
+(deftemplate box-turn "An edge box wants this heading (logical on the box fact)."
+  (slot own (type SYMBOL)) (slot cell (type SYMBOL)) (slot heading (type FLOAT))
+  (slot rule (type SYMBOL)) (slot why (type STRING) (default "")))
+
+(deftemplate helo-task "What a helicopter is doing: its task (from commands) and the phase of it."
+  (slot own (type SYMBOL))
+  (slot task (type SYMBOL) (allowed-symbols box land hover launch) (default box))
+  (slot phase (type SYMBOL) (allowed-symbols fly approach go-around descend deck station climb)
+        (default fly))
+  (slot on (type SYMBOL) (default nil))              ; the ship of a land/hover task
+  (slot since (type FLOAT) (default 0.0)))
+
+(deftemplate missile-turn "Heading rule: the short way to the target's bearing (logical)."
+  (slot own (type SYMBOL)) (slot dir (type SYMBOL) (allowed-symbols right left))
+  (slot delta (type FLOAT)))                         ; deg: bearing - heading mod 360
+
+(deftemplate missile-pitch "Pitch rule: toward the target's elevation (logical)."
+  (slot own (type SYMBOL)) (slot dir (type SYMBOL) (allowed-symbols up down))
+  (slot delta (type FLOAT)))                         ; deg signed: elevation - pitch
+
+;;; ---------------------------------------------------------------- orders out (air)
+(deftemplate air-intent "A rule that wants to fly an air entity (logical); the highest level wins."
+  (slot own (type SYMBOL))
+  (slot level (type INTEGER))
+  (slot rank (type FLOAT) (default 0.0))
+  (slot heading (type FLOAT) (default -1.0))         ; deg true; -1 = keep
+  (slot speed (type FLOAT) (default -1.0))           ; kt; -1 = keep
+  (slot altitude (type FLOAT) (default -1.0))        ; yd; -1 = keep
+  (slot pitch (type FLOAT) (default -999.0))         ; deg (missile); -999 = none
+  (slot turn-rate (type FLOAT) (default -999.0))     ; deg/s (missile PN); -999 = none
+  (slot pitch-rate (type FLOAT) (default -999.0))    ; deg/s (missile PN); -999 = none
+  (slot mode (type SYMBOL) (allowed-symbols keep fly ride hover) (default keep))
+  (slot on (type SYMBOL) (default nil))              ; ride/hover: the ship
+  (multislot rules (type SYMBOL))
+  (slot why (type STRING) (default "")))
+
+(deftemplate air-order "At most one per air entity per cycle; Python reads and retracts it."
+  (slot own (type SYMBOL)) (slot level (type INTEGER) (default 0))
+  (slot heading (type FLOAT) (default -1.0)) (slot speed (type FLOAT) (default -1.0))
+  (slot altitude (type FLOAT) (default -1.0)) (slot pitch (type FLOAT) (default -999.0))
+  (slot turn-rate (type FLOAT) (default -999.0)) (slot pitch-rate (type FLOAT) (default -999.0))
+  (slot mode (type SYMBOL) (default keep)) (slot on (type SYMBOL) (default nil))
+  (multislot rules (type SYMBOL)) (slot why (type STRING) (default "")))
+
+(deftemplate launch "Fire one SAM: Python creates it at the shooter's VLS and retracts this."
+  (slot shooter (type SYMBOL)) (slot target (type SYMBOL))
+  (multislot rules (type SYMBOL)) (slot why (type STRING) (default "")))
+
+(deftemplate notice "Something for the event log (a refused command ...); Python reads and retracts."
+  (slot entity (type SYMBOL)) (slot kind (type SYMBOL)) (slot why (type STRING) (default "")))
+
+(deffunction ood-take-air "Every air-order, launch and notice as one flat list, retracted:
+  air-order: A own level heading speed altitude pitch turn-rate pitch-rate mode on n rules... why;
+  launch: L shooter target n rules... why; notice: N entity kind why."
+  ()
+  (bind ?out (create$))
+  (do-for-all-facts ((?f air-order)) TRUE
+    (bind ?out (create$ ?out A ?f:own ?f:level ?f:heading ?f:speed ?f:altitude ?f:pitch ?f:turn-rate
+                        ?f:pitch-rate ?f:mode ?f:on (length$ ?f:rules) ?f:rules ?f:why))
+    (retract ?f))
+  (do-for-all-facts ((?f launch)) TRUE
+    (bind ?out (create$ ?out L ?f:shooter ?f:target (length$ ?f:rules) ?f:rules ?f:why))
+    (retract ?f))
+  (do-for-all-facts ((?f notice)) TRUE
+    (bind ?out (create$ ?out N ?f:entity ?f:kind ?f:why))
+    (retract ?f))
+  ?out)
+
+(defrule ood-select-air-intent
+  "The highest air-intent (then the smallest rank) of each air entity becomes its air-order;
+   Python drops one that changes nothing."
+  (declare (salience ?*select*))
+  (air-intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s) (altitude ?a) (pitch ?p)
+              (turn-rate ?tr) (pitch-rate ?pr) (mode ?m) (on ?on) (rules $?r) (why ?w))
+  (not (air-intent (own ?o) (level ?l2&:(> ?l2 ?l))))
+  (not (air-intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k))))
+  (not (air-order (own ?o)))
+  =>
+  (assert (air-order (own ?o) (level ?l) (heading ?h) (speed ?s) (altitude ?a) (pitch ?p) (turn-rate ?tr)
+                     (pitch-rate ?pr) (mode ?m) (on ?on) (rules ?r) (why ?w))))
