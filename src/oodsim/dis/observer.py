@@ -1,4 +1,4 @@
-"""Connects a running simulation to a DIS exercise: publish our ships each step, hear remote ones."""
+"""Connects a running simulation to a DIS exercise: publish our entities each step, hear remote ones."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from .link import DisLink
 
 
 class DisObserver:
-    """Each physics step: publish the fleet (send policy applied), then hand remote entities to the sim."""
+    """Each physics step: publish ships and air entities (send policy applied), then hand remote entities
+    to the sim.  A SAM `launch` sends a Fire PDU, its `impact` or `miss` a Detonation PDU."""
 
     def __init__(self, link: DisLink):
         self.link = link
@@ -16,11 +17,28 @@ class DisObserver:
     def on_step(self, sim) -> None:
         f, s = sim.fleet, sim.fleet.state
         zeros = np.zeros(len(f))
-        sim.remote = self.link.step(sim.t, f.ids, f.classes, s.x, s.y, zeros, s.heading, np.abs(f.speed_kts),
-                                    course=np.where(s.u < 0, s.course + 180.0, s.course), roll=s.roll)
+        ids, classes = list(f.ids), list(f.classes)
+        cols = {"x": s.x, "y": s.y, "z": zeros, "heading": s.heading, "speed": np.abs(f.speed_kts),
+                "course": np.where(s.u < 0, s.course + 180.0, s.course), "roll": s.roll, "pitch": zeros,
+                "climb": zeros}
+        air = getattr(sim, "air", None)
+        if air is not None and len(air):
+            p = air.pose()
+            ids += p["ids"]
+            classes += p["classes"]
+            cols = {k: np.concatenate([v, p["heading"] if k == "course" else p[k]]) for k, v in cols.items()}
+        sim.remote = self.link.step(sim.t, ids, classes, cols["x"], cols["y"], cols["z"], cols["heading"],
+                                    cols["speed"], course=cols["course"], roll=cols["roll"], pitch=cols["pitch"],
+                                    climb=cols["climb"])
 
     def on_event(self, sim, record: dict) -> None:
-        pass
+        kind = record.get("kind")
+        if kind == "launch":
+            self.link.fire(record["t"], record["shooter"], record["entity"], record.get("target"),
+                           x=record["x"], y=record["y"], z=record["z"])
+        elif kind in ("impact", "miss"):
+            self.link.detonate(record["t"], record["entity"], record.get("target") if kind == "impact" else None,
+                               result=kind, x=record["x"], y=record["y"], z=record["z"])
 
     def close(self, sim) -> dict:
         self.link.close(sim.t)

@@ -46,12 +46,32 @@ TEMPLATE_FILE = "templates.clp"
 WORLD_RULE_FILES: dict[str, tuple[str, ...]] = {
     "open": ("collision.clp", "shoreline.clp", "zones.clp", "transit.clp"),
     "lake": ("collision.clp", "shoreline.clp", "zones.clp", "transit.clp"),
-    "box": ("collision.clp", "transit.clp"),  # box.clp joins when the box world is written
+    "box": ("box.clp", "collision.clp", "transit.clp"),  # collision.clp only with avoidance="colreg"
 }
+AIR_RULE_FILES = ("air.clp", "helo.clp", "missile.clp")  # always in the box world; elsewhere with air=True
+AVOIDANCE = ("table", "colreg")
+
+
+def world_rule_files(world: str, avoidance: str | None = None, air: bool = False) -> tuple[str, ...]:
+    """Built-in rule files of a world, in load order (box: the crude table or COLREG; air rules)."""
+    files = WORLD_RULE_FILES[world]
+    if world == "box":
+        if (avoidance or "table") == "table":
+            files = tuple(f for f in files if f != "collision.clp")
+        air = True
+    if air:
+        files = files[:-1] + AIR_RULE_FILES + files[-1:]  # transit stays last
+    return files
 BIG = 1.0e9  # yd: "none" for ranges (no shore ahead, no intercept); NaN/inf are written as +-BIG
 SHORE_RAY_REL_BEARINGS = (-90.0, -60.0, -30.0, 30.0, 60.0, 90.0)  # columns of shore["clear"]
 _SHORE_RAY_SLOTS = ("clear-port-90", "clear-port-60", "clear-port-30",
                     "clear-stbd-30", "clear-stbd-60", "clear-stbd-90")
+# numeric slots of the air fact tables, in the order of the arrays Python passes (dict keys with _)
+HELO_NUM = ("x", "y", "z", "heading", "speed", "ordered-heading", "ordered-speed", "ordered-altitude")
+DECK_NUM = ("bearing", "range", "fwd", "stbd", "z", "ship-heading", "ship-speed", "heading-error",
+            "astern-bearing", "astern-range")
+MISSILE_NUM = ("heading", "pitch", "speed", "target-bearing", "target-elevation", "target-range",
+               "bearing-rate", "elevation-rate", "closing", "los-off", "time")
 _ID_RE = re.compile(r'^[^\s()"&|<~;?$]+$')
 _PROBLEM_RE = re.compile(r"\[([A-Z]+[0-9]+)\]\s+(.*?), Line (\d+):\s+(.*?)(?:\n\s*\n|\Z)", re.S)
 _HEADING_EPS = 0.05  # deg: an order within this of the ordered heading does not change it
@@ -70,6 +90,34 @@ class Order:
     prev_heading: float = math.nan  # the ordered heading it replaces
     prev_speed: float = math.nan
     priority: int = 0  # the intent level that won (see templates.clp)
+
+
+@dataclass
+class AirOrder:
+    """One air entity's order from one decision cycle (NaN = keep / not given)."""
+
+    entity: str
+    heading: float  # deg true
+    speed: float  # kt
+    altitude: float  # yd
+    pitch: float  # deg (missile)
+    turn_rate: float  # deg/s (missile, PN)
+    pitch_rate: float  # deg/s
+    mode: str | None  # fly | ride | hover; None = keep
+    on: str | None  # the ship a ride/hover refers to
+    rules: list[str]
+    why: str
+    level: int = 0
+
+
+@dataclass
+class Launch:
+    """A SAM to create at the shooter's VLS."""
+
+    shooter: str
+    target: str
+    rules: list[str]
+    why: str
 
 
 @dataclass(frozen=True)
@@ -130,6 +178,7 @@ class _FactTable:
         self.sym_b = [s.encode() for s in sym_slots]
         self.tol = np.array([eng.resolution.get(s, 0.0) for s in num_slots], dtype=float)
         self.ang = np.array([s in angle_slots for s in num_slots], dtype=bool)
+        self.ang_names = set(angle_slots)
         self.any_ang = bool(self.ang.any())
         # One FactModifier per template: CLIPS 6.4's FMSetFact miscounts memory when one modifier
         # switches between templates with different slot counts (clipspy shares one per env).
@@ -266,10 +315,16 @@ class OODEngine:
 
     def __init__(self, world: str = "open", extra_rule_files: Iterable[str | Path] = (),
                  builtin: bool = True, params: Mapping[str, float] | None = None,
-                 resolution: Mapping[str, float] | float | None = None):
+                 resolution: Mapping[str, float] | float | None = None, avoidance: str | None = None,
+                 air: bool = False):
         if world not in WORLD_RULE_FILES:
             raise UserError(f"world: unknown world {world!r} (expected one of {', '.join(WORLD_RULE_FILES)})")
+        if avoidance is not None and avoidance not in AVOIDANCE:
+            raise UserError(f"avoidance: unknown {avoidance!r} (expected one of {', '.join(AVOIDANCE)})")
         self.world = world
+        params = dict(params or {})
+        if world == "box" and avoidance == "colreg":
+            params.setdefault("box_table", 0.0)  # COLREG instead of the crude table
         self.params = merge_params(params)
         self.resolution = merge_resolution(resolution)
         self.env = clips.Environment()
@@ -284,7 +339,7 @@ class OODEngine:
         for name, value in self.params.items():
             self.env.build(f"(defglobal ?*{clips_global(name)}* = {value!r})")
         if builtin:
-            for fname in WORLD_RULE_FILES[world]:
+            for fname in world_rule_files(world, avoidance, air):
                 self._load(RULES_DIR / fname, fname)
         for p in extra_rule_files:
             self._load(Path(p), str(p))
@@ -310,7 +365,22 @@ class OODEngine:
         self._zones = _FactTable(self, "zone", ("own",), (
             "center-rel-bearing", "beacon-d-true-bearing", "beacon-f-true-bearing"), ("name",),
             {"center-rel-bearing", "beacon-d-true-bearing", "beacon-f-true-bearing"})
-        self._tables = (self._ships, self._contacts, self._shore, self._zones)
+        self._box = _FactTable(self, "box", ("own",), ("heading", "ordered-heading"), ("kind", "cell"),
+                               {"heading", "ordered-heading"})
+        self._helos = _FactTable(self, "helo", ("id",), HELO_NUM, ("mode", "riding"),
+                                 {"heading", "ordered-heading"})
+        self._decks = _FactTable(self, "deck", ("helo", "ship"), DECK_NUM, ("class", "over"),
+                                 {"bearing", "ship-heading", "astern-bearing"})
+        self._missiles = _FactTable(self, "missile", ("id",), MISSILE_NUM, ("target", "phase"),
+                                    {"heading", "target-bearing"})
+        self._threats = _FactTable(self, "threat", ("own", "other"), ("range", "bearing", "elevation"), ("class",),
+                                   {"bearing"})
+        self._air_tables = (self._box, self._helos, self._decks, self._missiles, self._threats)
+        self._tables = (self._ships, self._contacts, self._shore, self._zones) + self._air_tables
+        self._air_tpls = [self.env.find_template(n) for n in ("air-order", "launch", "notice")]
+        self.air_orders: list[AirOrder] = []  # this cycle's, read after decide()
+        self.launches: list[Launch] = []
+        self.notices: list[dict] = []
         self._ood = None
         self.cycles = 0
         self.rule_firings = 0  # cumulative
@@ -484,14 +554,47 @@ class OODEngine:
         sym[:, 0] = "none" if names is None else [str(z) if str(z) else "none" for z in names]
         return _clean(num), sym
 
+    def _sync_keyed(self, table: _FactTable, data: Mapping | None, keys: tuple[str, ...],
+                    num: tuple[str, ...], sym: tuple[str, ...]) -> int:
+        """One air fact table from a dict of arrays (keys: slot names with _ for -); None = no facts."""
+        n = 0 if data is None else len(data[keys[0].replace("-", "_")])
+        if n == 0:
+            if table.facts:
+                table.retract_all()
+            return 0
+        kcols = [[str(v) for v in data[k.replace("-", "_")]] for k in keys]
+        for col in kcols:
+            for v in col:
+                if not _ID_RE.match(v):
+                    raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
+        kk = list(zip(*kcols))
+        narr = np.column_stack([_col(data, k.replace("-", "_"), n) for k in num])
+        ang = [i for i, k in enumerate(num) if k in table.ang_names]
+        narr[:, ang] = np.mod(narr[:, ang], 360.0)
+        sarr = np.empty((n, len(sym)), dtype=object)
+        for j, k in enumerate(sym):
+            v = data[k.replace("-", "_")]
+            sarr[:, j] = [str(x) for x in (np.broadcast_to(np.asarray(v, dtype=object), (n,)))]
+        return table.sync(tuple(kk), lambda: kk, _clean(narr.astype(float)), sarr)
+
     # ------------------------------------------------------------------ one cycle
     def decide(self, t: float, ships: Mapping[str, np.ndarray], contacts: Mapping | None = None,
                shore: Mapping | None = None, zones: Mapping | None = None,
-               commands: Iterable[Mapping] = ()) -> list[Order]:
+               commands: Iterable[Mapping] = (), boxes: Mapping | None = None, helos: Mapping | None = None,
+               decks: Mapping | None = None, missiles: Mapping | None = None,
+               threats: Mapping | None = None) -> list[Order]:
         """Write this cycle's situation as facts, run the rules, return the orders that change
-        a ship's ordered heading or speed (at most one per ship)."""
+        a ship's ordered heading or speed (at most one per ship).  Air entities' orders, launches
+        and notices of the cycle are left in `air_orders`, `launches` and `notices`."""
         self._now.value = float(t)
         ids, snum = self._sync(ships, contacts, shore, zones)
+        self.facts_written += (
+            self._sync_keyed(self._box, boxes, ("own",), ("heading", "ordered-heading"), ("kind", "cell"))
+            + self._sync_keyed(self._helos, helos, ("id",), HELO_NUM, ("mode", "riding"))
+            + self._sync_keyed(self._decks, decks, ("helo", "ship"), DECK_NUM, ("class", "over"))
+            + self._sync_keyed(self._missiles, missiles, ("id",), MISSILE_NUM, ("target", "phase"))
+            + self._sync_keyed(self._threats, threats, ("own", "other"), ("range", "bearing", "elevation"),
+                               ("class",)))
         for c in commands:
             self._cmd_tpl.assert_fact(entity=clips.Symbol(str(c["entity"])),
                                       order=clips.Symbol(str(c["order"])),
@@ -506,7 +609,39 @@ class OODEngine:
         self.cycles += 1
         self.last_firings = fired
         self.rule_firings += fired
+        self._collect_air()
         return self._collect(ids, snum)
+
+    def _collect_air(self) -> None:
+        self.air_orders, self.launches, self.notices = [], [], []
+        if _lib is not None and all(_lib.GetNextFactInTemplate(tp._ptr(), _ffi.NULL) == _ffi.NULL
+                                    for tp in self._air_tpls):
+            return
+        flat = self.env.call("ood-take-air")
+        opt = lambda v, none: math.nan if float(v) == none else float(v)  # noqa: E731
+        k = 0
+        while k < len(flat):
+            tag = str(flat[k])
+            if tag == "A":
+                own, lvl, hdg, spd, alt, pit, tr, pr, mode, on, nr = flat[k + 1:k + 12]
+                rules = [str(r) for r in flat[k + 12:k + 12 + nr]]
+                why = str(flat[k + 12 + nr])
+                k += 13 + nr
+                self.air_orders.append(AirOrder(
+                    str(own), opt(hdg, -1.0) if float(hdg) >= 0 else math.nan,
+                    math.nan if float(spd) < 0 else float(spd), math.nan if float(alt) < 0 else float(alt),
+                    opt(pit, -999.0), opt(tr, -999.0), opt(pr, -999.0),
+                    None if str(mode) == "keep" else str(mode), None if str(on) == "nil" else str(on),
+                    rules, why, int(lvl)))
+            elif tag == "L":
+                shooter, target, nr = flat[k + 1:k + 4]
+                rules = [str(r) for r in flat[k + 4:k + 4 + nr]]
+                self.launches.append(Launch(str(shooter), str(target), rules, str(flat[k + 4 + nr])))
+                k += 5 + nr
+            else:
+                ent, kind, why = flat[k + 1:k + 4]
+                self.notices.append({"entity": str(ent), "kind": str(kind), "why": str(why)})
+                k += 4
 
     def _collect(self, ids: list[str], snum: np.ndarray) -> list[Order]:
         if _lib is not None and _lib.GetNextFactInTemplate(self._order_tpl._ptr(), _ffi.NULL) == _ffi.NULL:

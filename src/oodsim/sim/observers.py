@@ -27,6 +27,10 @@ class RecorderObserver:
                             {"x": s.x, "y": s.y, "z": 0.0 * s.x, "heading": s.heading, "speed": f.speed_kts,
                              "rudder": s.rudder, "rpm": s.n, "turn_rate": s.r, "roll": s.roll,
                              "pitch": 0.0 * s.x}, "local")
+        air = getattr(sim, "air", None)
+        if air is not None and len(air):  # helicopters, aircraft, missiles in flight: z and pitch too
+            ids, classes, cols = air.track_columns()
+            self.rec.track_rows(sim.t, ids, classes, cols, "local")
         r = sim.remote
         if r is not None and len(r):
             self.rec.track_rows(sim.t, r.ids, r.classes,

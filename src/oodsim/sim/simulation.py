@@ -21,7 +21,9 @@ from ..sensing.hulls import hull_aground, hull_overlaps
 from ..sensing.shore import shore_ahead
 from ..sensing.zones import zone_info
 from ..shipclass import load_class
-from ..world.scenario import SURFACE_CLASSES, Scenario
+from ..world.scenario import SURFACE_CLASSES, Scenario, check_command
+from ..sensing.box import box_cells
+from .air_ops import AirOps
 from .fleet import Fleet
 from .situation import ood_inputs
 
@@ -37,6 +39,7 @@ class RunStats:
     rule_firings: int = 0
     collisions: int = 0
     groundings: int = 0
+    refused: int = 0  # user commands no rule could carry out
     min_separation_yd: float = float("inf")
     wall_seconds: float = 0.0
 
@@ -65,10 +68,16 @@ class Simulation:
                             f"--decision-hz {self.opt.decision_hz:g}")
         self.steps_per_decision = int(round(ratio))
         self.dt = 1.0 / self.opt.physics_hz
-        self.fleet = Fleet.from_specs(scenario.entities)
+        self.fleet = Fleet.from_specs([e for e in scenario.entities if e.cls in SURFACE_CLASSES])
+        air_specs = [e for e in scenario.entities if e.cls not in SURFACE_CLASSES]
+        params = dict(self.opt.params or {})
+        if scenario.guidance == "pn":
+            params.setdefault("missile_pn", 1.0)
         self.engine = OODEngine(world=scenario.world,
                                 extra_rule_files=tuple(scenario.rules) + tuple(self.opt.rule_files),
-                                builtin=self.opt.builtin_rules, params=self.opt.params or None)
+                                builtin=self.opt.builtin_rules, params=params or None,
+                                avoidance=scenario.avoidance, air=bool(air_specs))
+        self.air = AirOps(air_specs, self.engine.params)  # helicopters, hostile aircraft, SAMs in flight
         self.k = 0
         self.stats = RunStats()
         self.observers: list = []
@@ -94,16 +103,12 @@ class Simulation:
     def command(self, entity: str, order: str, on: str | None = None, target: str | None = None) -> dict:
         """Queue a user command for the next decision cycle; it reaches CLIPS as a `command` fact.
 
-        Raises UserError for an unknown entity or order (nothing reaches CLIPS as code).
+        Raises UserError for an unknown entity or order, or one the entity cannot take.
         """
-        known = dict(zip(self.fleet.ids, self.fleet.classes))
-        if order not in self.COMMAND_ORDERS:
-            raise UserError(f"command: unknown order {order!r}; expected one of {', '.join(self.COMMAND_ORDERS)}")
-        if entity not in known:
-            raise UserError(f"command: unknown entity {entity!r}; expected one of {', '.join(known)}")
-        for ref in (on, target):
-            if ref is not None and ref not in known:
-                raise UserError(f"command: unknown entity {ref!r} in 'on'/'target'; expected one of {', '.join(known)}")
+        known = {**dict(zip(self.fleet.ids, self.fleet.classes)), **self.air.classes()}
+        problem = check_command(known, entity, order, on, target)
+        if problem:
+            raise UserError(f"command: {problem}")
         record = {"t": round(self.t, 3), "entity": entity, "order": order, "on": on or target}
         self._pending.append(record)
         self.emit({**record, "kind": "command"})
@@ -149,15 +154,35 @@ class Simulation:
         zones = zone_info(s.x, s.y, heading, chart) if chart is not None and chart.zones else None
         return con, shore, zones
 
+    def air_inputs(self) -> dict:
+        """Box, helo, deck, missile and threat fact arrays for the OOD (None where there are none)."""
+        area = self.scenario.area if self.scenario.world == "box" else None
+        facts = self.air.facts(self.fleet, area)
+        if area is not None:
+            s = self.fleet.state
+            ships = {"own": self.fleet.ids, "kind": "ship", "heading": s.heading, "ordered_heading": s.ordered_heading,
+                     "cell": box_cells(s.x, s.y, area, self.engine.params["box_margin"])}
+            helos = facts["boxes"]
+            facts["boxes"] = ships if helos is None else {
+                k: (list(ships[k]) + list(helos[k]) if k in ("own", "cell") else
+                    np.concatenate([np.broadcast_to(ships[k], len(ships["own"])),
+                                    np.broadcast_to(helos[k], len(helos["own"]))])) for k in ships}
+        return facts
+
     def decide(self) -> None:
         con, shore, zones = self.sense()
         self.last_contacts = con
         self._track_separation(con)
-        if not self.fleet.ood.any():
+        if not self.fleet.ood.any() and not len(self.air):
             return
         pic, n_remote = self.surface_picture()
         ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones, pic if n_remote else None)
-        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d, commands=self._due_commands())
+        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d, commands=self._due_commands(),
+                                    **self.air_inputs())
+        self.air.apply(self, self.engine.air_orders, self.engine.launches)
+        for n in self.engine.notices:
+            self.stats.refused += n["kind"] == "refused"
+            self.emit({"t": round(self.t, 3), **n})
         self.stats.decision_cycles += 1
         self.stats.rule_firings = self.engine.rule_firings
         index = {sid: i for i, sid in enumerate(self.fleet.ids)}
@@ -215,6 +240,8 @@ class Simulation:
             self.decide()
             self.check_incidents()
         physics_step(self.fleet.state, self.fleet.params, self.dt)
+        if len(self.air):
+            self.air.step(self, self.dt)  # after the ships: a helo riding a deck needs its end-of-step pose
         self.k += 1
         for obs in self.observers:
             obs.on_step(self)
@@ -247,7 +274,7 @@ class Simulation:
             "sim_seconds": round(self.t, 3),
             "wall_seconds": round(st.wall_seconds, 3),
             "realtime_factor": round(self.t / st.wall_seconds, 1) if st.wall_seconds > 0 else None,
-            "entities": len(self.fleet),
+            "entities": len(self.scenario.entities),
             "decision_hz": self.opt.decision_hz,
             "physics_hz": self.opt.physics_hz,
             "decision_cycles": st.decision_cycles,
@@ -256,6 +283,7 @@ class Simulation:
             "collisions": st.collisions,
             "groundings": st.groundings,
             "min_separation_yd": round(st.min_separation_yd, 1) if np.isfinite(st.min_separation_yd) else None,
+            **self.air.counts, "refused_commands": st.refused,
             "complete": complete,
         }
 

@@ -1,7 +1,8 @@
 """Scenarios: TOML files (or built-in names) validated into typed, ready-to-run descriptions.
 
 Format (docs/scenarios.md, ../shared/DESIGN.md): a `[scenario]` table (name, world, chart, duration,
-seed, area for the box world, rules) and `[[entity]]` / `[[command]]` arrays.  Every problem becomes a
+seed, area for the box world, rules, guidance, avoidance) and `[[entity]]` / `[[command]]` arrays.
+Entities are ships (CG, CV, AOR) and air entities (HELO, AIR); SAMs come only from `fire` commands.  Every problem becomes a
 `UserError` naming the file, the entity and the field, and what was expected.
 """
 
@@ -19,7 +20,13 @@ from .chart import Chart, load_chart
 
 WORLDS = ("lake", "box", "open")
 SURFACE_CLASSES = ("CG", "CV", "AOR")
+AIR_ENTITY_CLASSES = ("HELO", "AIR")  # SAMs are never initial entities: they come from a `fire` command
 ALL_CLASSES = SURFACE_CLASSES + ("HELO", "SAM", "AIR")
+GUIDANCE = ("tail-chase", "pn")  # the missile's guidance law (box world, [scenario] guidance)
+AVOIDANCE = ("table", "colreg")  # box world collision avoidance: the seed's crude table or COLREG
+# command order -> (classes that take it, classes its `on`/`target` may name)
+COMMAND_ORDERS = {"land": (("HELO",), SURFACE_CLASSES), "hover": (("HELO",), SURFACE_CLASSES),
+                  "launch": (("HELO",), ()), "fire": (("CG",), ("AIR",))}
 BEHAVIORS = ("ood", "fixed")
 # Open-water scenarios share one geodetic origin so two DIS processes put their ships in the same sea
 # (Monterey Bay approaches, 36.6 N 122.2 W).
@@ -41,6 +48,7 @@ class EntitySpec:
     z: float = 0.0
     behavior: str = "ood"
     goal: tuple | None = None
+    target: str | None = None  # AIR: the ship it homes on (None = fixed course)
 
 
 @dataclass
@@ -66,6 +74,8 @@ class Scenario:
     area: tuple | None = None
     rules: list[str] = field(default_factory=list)
     source: str = "<builtin>"
+    guidance: str = "tail-chase"
+    avoidance: str | None = None  # None: the world's default (box: table, others: colreg)
 
     @property
     def origin(self) -> tuple:
@@ -143,9 +153,10 @@ class _Fields:
                             f"(allowed: {', '.join(sorted(allowed))})")
 
 
-ENTITY_FIELDS = ("id", "class", "x", "y", "z", "heading", "speed", "behavior", "goal", "random")
+ENTITY_FIELDS = ("id", "class", "x", "y", "z", "heading", "speed", "behavior", "goal", "random", "target")
 COMMAND_FIELDS = ("t", "entity", "order", "on", "target")
-SCENARIO_FIELDS = ("name", "world", "chart", "duration", "seed", "area", "rules", "description")
+SCENARIO_FIELDS = ("name", "world", "chart", "duration", "seed", "area", "rules", "description", "guidance",
+                   "avoidance")
 
 
 def load_scenario(name_or_path: str, seed: int | None = None, duration: float | None = None) -> Scenario:
@@ -183,18 +194,27 @@ def load_scenario(name_or_path: str, seed: int | None = None, duration: float | 
     scen_seed = int(head.number("seed", default=1)) if seed is None else int(seed)
     rng = np.random.default_rng(scen_seed)
     entities = [_entity(src, i, e, chart, rng) for i, e in enumerate(_array(doc, "entity", src))]
-    if not entities:
-        raise UserError(f"{src}: no [[entity]] entries (expected at least one ship)")
+    if not any(e.cls in SURFACE_CLASSES for e in entities):
+        raise UserError(f"{src}: no [[entity]] ship entries (expected at least one ship: "
+                        f"{', '.join(SURFACE_CLASSES)})")
     ids = [e.id for e in entities]
     dup = sorted({i for i in ids if ids.count(i) > 1})
     if dup:
         raise UserError(f"{src}: entity id '{dup[0]}' is used twice (ids must be unique)")
+    classes = {e.id: e.cls for e in entities}
+    for i, e in enumerate(entities):
+        if e.target is not None and classes.get(e.target) not in SURFACE_CLASSES:
+            raise UserError(f"{src}: entity #{i + 1} '{e.id}': field 'target': expected the id of a ship in "
+                            f"this scenario ({', '.join(k for k, c in classes.items() if c in SURFACE_CLASSES)}) "
+                            f"(got {e.target!r})")
     _place_random(src, doc, entities, chart, rng)
-    commands = [_command(src, i, c, ids) for i, c in enumerate(_array(doc, "command", src))]
+    commands = [_command(src, i, c, classes) for i, c in enumerate(_array(doc, "command", src))]
     dur = head.number("duration", default=3600.0, lo=1.0) if duration is None else float(duration)
+    avoidance = head.string("avoidance", choices=AVOIDANCE) if "avoidance" in head.table else None
     return Scenario(name=head.string("name", default=Path(src).stem), world=world, duration=dur,
                     seed=scen_seed, entities=entities, commands=commands, chart=chart, area=area,
-                    rules=rules, source=src)
+                    rules=rules, source=src, guidance=head.string("guidance", default="tail-chase", choices=GUIDANCE),
+                    avoidance=avoidance)
 
 
 def _array(doc, key, src):
@@ -210,23 +230,33 @@ def _entity(src, i, table, chart, rng) -> EntitySpec:
     f.unknown(ENTITY_FIELDS)
     ident = f.string("id")
     cls = f.string("class", choices=ALL_CLASSES)
-    if cls not in SURFACE_CLASSES:
-        f.fail("class", f"a surface ship class ({', '.join(SURFACE_CLASSES)}); {cls} entities are not "
-               "supported by this version")
+    if cls == "SAM":
+        f.fail("class", f"one of {', '.join(SURFACE_CLASSES + AIR_ENTITY_CLASSES)} (a SAM is created by a "
+               "`fire` command, not placed)")
+    air = cls in AIR_ENTITY_CLASSES
     random = table.get("random", False)
-    if not isinstance(random, bool):
-        f.fail("random", "true or false")
+    if not isinstance(random, bool) or (random and air):
+        f.fail("random", "true or false (false for air entities)")
     x = f.number("x", default=np.nan if random else None)
     y = f.number("y", default=np.nan if random else None)
     heading = f.number("heading", default=float(rng.uniform(0, 360)) if random else None, lo=0, hi=360)
-    from ..shipclass import load_class
+    if air:
+        from ..dynamics.air import load_air_class
 
-    vmax = load_class(cls).max_speed_kts
+        vmax = load_air_class(cls).max_speed_kts
+    else:
+        from ..shipclass import load_class
+
+        vmax = load_class(cls).max_speed_kts
     speed = f.number("speed", lo=0.0, hi=vmax)
-    spec = EntitySpec(id=ident, cls=cls, x=x, y=y, z=f.number("z", default=0.0), heading=heading % 360.0,
+    z = f.number("z", default=0.0, lo=0.0) if air else f.number("z", default=0.0)
+    target = table.get("target")
+    if target is not None and (cls != "AIR" or not isinstance(target, str)):
+        f.fail("target", "a ship id, on AIR entities only")
+    spec = EntitySpec(id=ident, cls=cls, x=x, y=y, z=z, heading=heading % 360.0,
                       speed=speed, behavior=f.string("behavior", default="ood", choices=BEHAVIORS),
-                      goal=f.point("goal"))
-    if chart is not None and not random:
+                      goal=f.point("goal"), target=target)
+    if chart is not None and not random and not air:
         if not bool(chart.is_water(np.array([x]), np.array([y]))[0]):
             raise UserError(f"{src}: {label}: field 'x'/'y': ({x:.0f}, {y:.0f}) yd is on land in chart "
                             f"'{chart.name}' (expected a position in the water)")
@@ -261,12 +291,37 @@ def _place_random(src, doc, entities, chart, rng):
             raise UserError(f"{src}: entity '{e.id}': no free random start position in chart '{chart.name}'")
 
 
-def _command(src, i, table, ids) -> CommandSpec:
+def check_command(classes: dict, entity, order, on=None, target=None) -> str | None:
+    """What is wrong with a command (None if nothing): `classes` maps entity id -> class."""
+    if order not in COMMAND_ORDERS:
+        return f"unknown order {order!r}; expected one of {', '.join(COMMAND_ORDERS)}"
+    takers, refs = COMMAND_ORDERS[order]
+    if entity not in classes:
+        return f"unknown entity {entity!r}; expected one of {', '.join(classes)}"
+    if classes[entity] not in takers:
+        return f"order {order!r} is for a {' or '.join(takers)} entity; {entity} is a {classes[entity]}"
+    for ref in (on, target):
+        if ref is None:
+            continue
+        if ref not in classes or classes[ref] not in refs:
+            ok = [k for k, c in classes.items() if c in refs]
+            return (f"{order!r} cannot refer to {ref!r}; expected one of {', '.join(ok)}" if ok
+                    else f"{order!r} takes no 'on'/'target' (got {ref!r})")
+    return None
+
+
+def _command(src, i, table, classes) -> CommandSpec:
     f = _Fields(src, f"command #{i + 1}", table)
     f.unknown(COMMAND_FIELDS)
     ent = f.string("entity")
-    if ent not in ids:
-        f.fail("entity", f"the id of an entity in this scenario ({', '.join(ids)})")
-    return CommandSpec(t=f.number("t", lo=0.0), entity=ent,
-                       order=f.string("order", choices=("land", "hover", "launch", "fire")),
-                       on=table.get("on"), target=table.get("target"))
+    if ent not in classes:
+        f.fail("entity", f"the id of an entity in this scenario ({', '.join(classes)})")
+    order = f.string("order", choices=tuple(COMMAND_ORDERS))
+    on, target = table.get("on"), table.get("target")
+    for key, v in (("on", on), ("target", target)):
+        if v is not None and not isinstance(v, str):
+            f.fail(key, "an entity id")
+    problem = check_command(classes, ent, order, on, target)
+    if problem:
+        raise UserError(f"{src}: command #{i + 1}: {problem}")
+    return CommandSpec(t=f.number("t", lo=0.0), entity=ent, order=order, on=on, target=target)

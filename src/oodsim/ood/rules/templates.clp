@@ -317,7 +317,7 @@
 ;;; (issue 4; rules in box.clp, helo.clp, missile.clp).  Python owns box, helo, deck, missile and
 ;;; threat facts (geometry precomputed: bearings, ranges, deck-frame offsets, line-of-sight rates);
 ;;; the rules own box-turn, helo-task, missile-turn, missile-pitch and write air-intent, launch and
-;;; notice facts.  Air entities get their orders through air-intent -> ood-select-air-intent ->
+;;; notice facts.  Air entities get their orders through air-intent -> air-intent-select-order ->
 ;;; air-order (Python reads and retracts them), beside the ships' intent -> order.
 
 (defglobal
@@ -491,16 +491,3 @@
     (bind ?out (create$ ?out N ?f:entity ?f:kind ?f:why))
     (retract ?f))
   ?out)
-
-(defrule ood-select-air-intent
-  "The highest air-intent (then the smallest rank) of each air entity becomes its air-order;
-   Python drops one that changes nothing."
-  (declare (salience ?*select*))
-  (air-intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s) (altitude ?a) (pitch ?p)
-              (turn-rate ?tr) (pitch-rate ?pr) (mode ?m) (on ?on) (rules $?r) (why ?w))
-  (not (air-intent (own ?o) (level ?l2&:(> ?l2 ?l))))
-  (not (air-intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k))))
-  (not (air-order (own ?o)))
-  =>
-  (assert (air-order (own ?o) (level ?l) (heading ?h) (speed ?s) (altitude ?a) (pitch ?p) (turn-rate ?tr)
-                     (pitch-rate ?pr) (mode ?m) (on ?on) (rules ?r) (why ?w))))
