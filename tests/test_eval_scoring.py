@@ -1,0 +1,139 @@
+"""Near-miss counting, situation classes and the Rule 14/15/17 scorers on hand-built tracks and orders."""
+
+import numpy as np
+import pytest
+
+from oodsim.evaluate.colreg import named_vessel, score_encounters, tally
+from oodsim.evaluate.tracks import classify, episodes, near_misses, tracks_from_rows
+from oodsim.units import heading_vector, kts_to_yds, norm180
+
+SPEED = 15.0
+
+
+def sail(ident, x, y, heading, orders=(), speed=SPEED, duration=1500, rate=2.0, cls="CG"):
+    """1 Hz rows of a ship steering ordered courses at `rate` deg/s; orders = [(t, heading), ...]."""
+    rows, ordered, pending = [], heading, sorted(orders)
+    for k in range(duration + 1):
+        t = float(k)
+        while pending and pending[0][0] <= t:
+            ordered = pending.pop(0)[1]
+        heading = (heading + float(np.clip(norm180(ordered - heading), -rate, rate))) % 360.0
+        rows.append((t, ident, cls, x, y, heading, speed))
+        e, n = heading_vector(heading)
+        x, y = x + e * kts_to_yds(speed), y + n * kts_to_yds(speed)
+    return rows
+
+
+def order(t, ship, heading, prev, why, rules=("colreg-avoid-steer",)):
+    return {"t": t, "entity": ship, "kind": "order", "heading": heading % 360.0, "prev_heading": prev,
+            "speed": SPEED, "prev_speed": SPEED, "rules": list(rules), "why": why}
+
+
+def scores(rows, events, rule):
+    encs = score_encounters(tracks_from_rows(rows), events, {r[1] for r in rows})
+    assert len(encs) == 1, encs
+    return encs[0], {s["ship"]: s for s in encs[0]["scores"][rule]}
+
+
+def test_episodes_merge_short_gaps_only():
+    mask = np.array([0, 1, 1, 0, 0, 1, 0, 1, 1], dtype=bool)
+    assert episodes(mask) == [(1, 2), (5, 5), (7, 8)]
+    assert episodes(mask, max_gap=1) == [(1, 2), (5, 8)]
+
+
+def test_near_miss_counter_counts_two_episodes_of_one_pair():
+    rows = []
+    for k in range(300):  # B passes A at 300 yd, goes away, comes back to 200 yd; C stays 5,000 yd off
+        t = float(k)
+        rows.append((t, "A", "CG", 0.0, 0.0, 0.0, 0.0))
+        dy = 2000.0 * np.cos(2 * np.pi * k / 300.0)  # zero at k = 75 and 225
+        rows.append((t, "B", "CV", 300.0 if k < 150 else 200.0, dy, 0.0, 10.0))
+        rows.append((t, "C", "AOR", 5000.0, 0.0, 0.0, 0.0))
+    found = near_misses(tracks_from_rows(rows), 500.0)
+    assert len(found) == 2
+    assert {(m["a"], m["b"]) for m in found} == {("A", "B")}
+    assert [round(m["min_range_yd"]) for m in found] == [300, 200]
+
+
+@pytest.mark.parametrize("rel_ab, rel_ba, expected", [
+    (0.0, 0.0, "head-on"), (45.0, 315.0, "crossing-starboard"), (315.0, 45.0, "crossing-port"),
+    (5.0, 180.0, "overtaking"), (180.0, 5.0, "overtaken"), (180.0, 180.0, "none")])
+def test_classify_from_relative_bearing_and_target_angle(rel_ab, rel_ba, expected):
+    assert classify(rel_ab, rel_ba) == expected
+
+
+def test_named_vessel_reads_the_contact_from_why():
+    assert named_vessel({"why": "meeting: ALPHA bearing 000° rel, 11,981 yd, CPA 0 yd in 11.8 min → alter"}) == "ALPHA"
+    assert named_vessel({"why": "clear of CV-63: resume goal, steer 000 at 15.0 kt"}) == "CV-63"
+    assert named_vessel({"why": "shore 1,000 yd ahead (limit 1,500 yd)"}) is None
+    assert named_vessel({}) is None
+
+
+# head-on: A north from (0, -8000), B south from (0, 8000); risk from t ~ 237 s (range < 12,000)
+HEAD_ON_WHY = "meeting: {} bearing 000° rel, 11,000 yd, CPA 0 yd in 10.8 min → alter to starboard, steer {:03.0f}"
+
+
+def test_rule14_head_on_starboard_passes_port_fails():
+    good = sail("A", 0, -8000, 0, [(260, 30)]) + sail("B", 0, 8000, 180, [(260, 210)])
+    ev = [order(260, "A", 30, 0, HEAD_ON_WHY.format("B", 30), ("colreg-meeting-detect", "colreg-avoid-steer")),
+          order(260, "B", 210, 180, HEAD_ON_WHY.format("A", 210), ("colreg-meeting-detect", "colreg-avoid-steer"))]
+    enc, sc = scores(good, ev, "rule14")
+    assert enc["situation"] == "head-on"
+    assert sc["A"]["outcome"] == "pass" and sc["B"]["outcome"] == "pass"
+    bad = sail("A", 0, -8000, 0, [(260, 330)]) + sail("B", 0, 8000, 180, [(260, 210)])
+    ev[0] = order(260, "A", 330, 0, HEAD_ON_WHY.format("B", 330), ("colreg-meeting-detect", "colreg-avoid-steer"))
+    _, sc = scores(bad, ev, "rule14")
+    assert sc["A"]["outcome"] == "fail" and "port" in sc["A"]["detail"]
+    assert sc["B"]["outcome"] == "pass"
+
+
+def test_rule14_shore_turn_to_port_is_excused():
+    rows = sail("A", 0, -8000, 0, [(260, 330)]) + sail("B", 0, 8000, 180, [(260, 210)])
+    ev = [order(260, "A", 330, 0, "shore 1,000 yd ahead (limit 1,500 yd) → steer 330", ("shore-ahead-near-flag",)),
+          order(260, "B", 210, 180, HEAD_ON_WHY.format("A", 210))]
+    _, sc = scores(rows, ev, "rule14")
+    assert sc["A"]["outcome"] == "excused"
+
+
+# crossing: G north from (0, -6000) sees S (west from (6000, 0)) on her starboard bow: G gives way
+CROSS_WHY = "crossing: S bearing 045° rel, 8,000 yd, CPA 0 yd in 11.0 min → give way, steer {:03.0f} to pass astern"
+
+
+def test_rule15_give_way_passing_astern_passes_crossing_ahead_fails():
+    astern = sail("G", 0, -6000, 0, [(60, 90)]) + sail("S", 6000, 0, 270)
+    enc, sc = scores(astern, [order(60, "G", 90, 0, CROSS_WHY.format(90))], "rule15")
+    assert (enc["situation"], enc["give_way"], enc["stand_on"]) == ("crossing-starboard", "G", "S")
+    assert sc["G"]["outcome"] == "pass"
+    ahead = sail("G", 0, -6000, 0, [(60, 330)]) + sail("S", 6000, 0, 270)
+    _, sc = scores(ahead, [order(60, "G", 330, 0, CROSS_WHY.format(330))], "rule15")
+    assert sc["G"]["outcome"] == "fail" and "ahead" in sc["G"]["detail"]
+
+
+def test_rule17_stand_on_holds_or_acts_late_passes_early_or_to_port_fails():
+    def case(t_act, new_heading):
+        rows = sail("G", 0, -6000, 0) + sail("S", 6000, 0, 270, [(t_act, new_heading)] if t_act else [])
+        ev = [] if not t_act else [order(t_act, "S", new_heading, 270,
+                                         f"crossing: G bearing 315° rel, 4,000 yd, CPA 0 yd in 6.0 min → stand-on "
+                                         f"vessel acts (Rule 17), steer {new_heading:03.0f} to starboard",
+                                         ("colreg-crossing-port-stand-on", "colreg-stand-on-act-starboard"))]
+        enc, sc = scores(rows, ev, "rule17")
+        assert (enc["give_way"], enc["stand_on"]) == ("G", "S")
+        return sc["S"]
+    assert case(None, 0)["outcome"] == "pass"  # held course and speed
+    late = case(450, 330)  # TCPA about 260 s < 420 s, G has not turned: she must act, to starboard
+    assert late["outcome"] == "pass", late
+    early = case(100, 330)  # TCPA about 610 s: too early
+    assert early["outcome"] == "fail" and "too early" in early["detail"]
+    port = case(450, 210)  # to port for a vessel on her own port side (Rule 17 c)
+    assert port["outcome"] == "fail" and "port" in port["detail"]
+
+
+def test_rule17_stand_on_acting_after_give_way_acted_fails():
+    rows = sail("G", 0, -6000, 0, [(60, 90)]) + sail("S", 6000, 0, 270, [(300, 330)])
+    ev = [order(60, "G", 90, 0, CROSS_WHY.format(90)),
+          order(300, "S", 330, 270, "crossing: G bearing 315° rel, 3,000 yd, CPA 100 yd in 4 min → stand-on acts")]
+    encs = score_encounters(tracks_from_rows(rows), ev, {"G", "S"})
+    r17 = [s for e in encs for s in e["scores"]["rule17"]]
+    assert r17 and r17[0]["outcome"] == "fail"
+    t = tally(encs)
+    assert t["rule17"]["fail"] == 1 and t["rule15"]["pass"] == 1
