@@ -48,21 +48,34 @@ def chart_dict(chart) -> dict | None:
     }
 
 
-def box_dict(area) -> dict | None:
-    """The operating box and its eight edge boxes (a 3x3 partition) for drawing."""
+def box_dict(area, margin: float | None = None) -> dict | None:
+    """The operating box and its eight edge boxes, `margin` yd deep (the OOD's box_margin, capped at a third
+    of the smaller side as sensing.box does; default EDGE_FRACTION of it)."""
     if area is None:
         return None
     x0, y0, x1, y1 = (float(v) for v in area)
-    wx, wy = EDGE_FRACTION * (x1 - x0), EDGE_FRACTION * (y1 - y0)
-    xs, ys = (x0, x0 + wx, x1 - wx, x1), (y0, y0 + wy, y1 - wy, y1)
+    side = min(x1 - x0, y1 - y0)
+    m = min(float(margin), side / 3.0) if margin is not None else EDGE_FRACTION * side
+    xs, ys = (x0, x0 + m, x1 - m, x1), (y0, y0 + m, y1 - m, y1)
     names = {(0, 2): "NW", (1, 2): "N", (2, 2): "NE", (0, 1): "W", (2, 1): "E", (0, 0): "SW", (1, 0): "S", (2, 0): "SE"}
     edges = [{"name": n, "rect": [_r(xs[i]), _r(ys[j]), _r(xs[i + 1]), _r(ys[j + 1])]} for (i, j), n in names.items()]
-    return {"area": [_r(x0), _r(y0), _r(x1), _r(y1)], "edges": edges}
+    return {"area": [_r(x0), _r(y0), _r(x1), _r(y1)], "margin": _r(m), "edges": edges}
 
 
-def world_message(mode: str, name: str, world: str | None = None, chart=None, area=None, **extra) -> dict:
+def box_margin(sim=None) -> float:
+    """Depth of the edge boxes (yd): the simulation's OOD parameter, else the rules' default."""
+    params = getattr(getattr(sim, "engine", None), "params", None) or {}
+    if "box_margin" in params:
+        return float(params["box_margin"])
+    from ..ood.params import DEFAULT_PARAMS
+
+    return float(DEFAULT_PARAMS.get("box_margin", 1500.0))
+
+
+def world_message(mode: str, name: str, world: str | None = None, chart=None, area=None, margin=None,
+                  **extra) -> dict:
     """The first message a browser gets: what is drawn under the entities and what the controls may do."""
-    box = box_dict(area)
+    box = box_dict(area, margin if margin is not None or area is None else box_margin())
     if chart is not None:
         bounds = list(chart.bounds)
     elif area is not None:
@@ -138,49 +151,41 @@ def surface_status(speed_kts: float) -> str:
     return "stopped" if abs(speed_kts) < 0.3 else "underway"
 
 
-def _column(obj, names, n, default=0.0):
-    """First attribute of `obj` among `names` as an array of length n (default when none exists)."""
-    for name in names:
-        v = getattr(obj, name, None)
-        if v is not None:
-            return np.broadcast_to(np.asarray(v, dtype=float), (n,))
-    return np.full(n, default)
+HELO_MODE_WORDS = {"ride": "on deck", "hover": "hovering", "fly": "airborne"}
+SAM_PHASE_WORDS = {0: "boost", 1: "guided"}  # dynamics.missile BOOST, GUIDED
+
+
+def _word_list(values, n, words, default):
+    """Status words for n entities from a per-entity code array (None when the array is missing)."""
+    if values is None or len(values) != n:
+        return [default] * n
+    return [words.get(v.item() if hasattr(v, "item") else v, default) for v in values]
 
 
 def air_rows(sim, status: EventStatus) -> list[dict]:
-    """Air entities (HELO, SAM, AIR) of a simulation that has them, whatever group holds them.
-
-    Any attribute of `sim` named air/air_ops/air_entities with `ids`, `classes` and position arrays is
-    read; a group's `riding` (helo on deck) and `phase`/`alive` arrays refine the status.
-    """
+    """Air entities (HELO, AIR, SAM) from `sim.air.pose()`, with status words from the helo mode
+    (ride = "on deck", hover, fly) and the missile phase (boost, guided)."""
+    air = getattr(sim, "air", None)
+    if air is None or not callable(getattr(air, "pose", None)) or not len(air):
+        return []
+    p = air.pose()
+    ids, classes = list(p["ids"]), list(p["classes"])
+    helo_ids = list(getattr(air, "helo_ids", []))
+    helo_words = _word_list(getattr(air, "h_mode", None), len(helo_ids), HELO_MODE_WORDS, "airborne")
+    sam_ids = list(getattr(air, "sam_ids", []))
+    m = getattr(air, "sam", None)
+    sam_words = _word_list(getattr(m, "phase", None), len(sam_ids), SAM_PHASE_WORDS, "in flight")
+    words = {**dict(zip(helo_ids, helo_words)), **dict(zip(sam_ids, sam_words))}
+    homes = dict(zip(getattr(air, "air_ids", []), getattr(air, "air_home", [])))
     rows = []
-    for group_name in ("air", "air_ops", "air_entities"):
-        g = getattr(sim, group_name, None)
-        if g is None:
-            continue
-        snap = g.snapshot() if callable(getattr(g, "snapshot", None)) else g
-        ids = list(getattr(snap, "ids", []) or [])
-        if not ids:
-            continue
-        n = len(ids)
-        classes = list(getattr(snap, "classes", ["AIR"] * n))
-        x, y, z = (_column(snap, (k,), n) for k in ("x", "y", "z"))
-        heading = _column(snap, ("heading",), n)
-        speed = _column(snap, ("speed", "speed_kts"), n)
-        riding = getattr(snap, "riding", None)
-        alive = getattr(snap, "alive", None)
-        statuses = list(getattr(snap, "status", []) or [])
-        for i in range(n):
-            if alive is not None and not bool(np.asarray(alive)[i]):
-                continue
-            if i < len(statuses) and statuses[i]:
-                word = str(statuses[i])
-            elif riding is not None and bool(np.asarray(riding)[i]):
-                word = "on deck"
-            else:
-                word = status.get(ids[i], "airborne")
-            rows.append(entity_row(ids[i], classes[i], x[i], y[i], z[i], heading[i], speed[i], word))
-        break
+    for i, ident in enumerate(ids):
+        cls = classes[i]
+        if cls == "AIR":
+            word = f"inbound on {homes[ident]}" if homes.get(ident) else "hostile"
+        else:
+            word = words.get(ident) or status.get(ident, "airborne")
+        rows.append(entity_row(ident, cls, p["x"][i], p["y"][i], p["z"][i], p["heading"][i], p["speed"][i], word,
+                               pitch=_r(p["pitch"][i]) if "pitch" in p else None))
     return rows
 
 

@@ -202,7 +202,8 @@ class LiveSource(Source):
 
     def world(self) -> dict:
         sc = self.sim.scenario
-        return frames.world_message("live", sc.name, sc.world, sc.chart, sc.area, controls=list(self.controls),
+        return frames.world_message("live", sc.name, sc.world, sc.chart, sc.area, frames.box_margin(self.sim),
+                                    controls=list(self.controls),
                                     duration=self.duration, seed=sc.seed)
 
     def advance(self, sim_seconds: float, deadline: float) -> None:

@@ -134,9 +134,15 @@ function eventText(e) {
       const parts = [];
       if (e.heading !== e.prev_heading) parts.push(`course ${fmtHdg(e.prev_heading)}→${fmtHdg(e.heading)}`);
       if (e.speed !== e.prev_speed) parts.push(`speed ${fmt(e.prev_speed, 1)}→${fmt(e.speed, 1)} kt`);
+      if (e.altitude !== undefined && e.altitude !== null) parts.push(`alt ${fmt(e.altitude, 0)} yd${e.mode ? " (" + e.mode + ")" : ""}`);
       return parts.join(", ") || "order";
     }
-    case "command": return `${e.order}${e.on ? " " + e.on : ""} (from the viewer or script)`;
+    case "command": return `${e.order}${e.on ? " → " + e.on : ""}`;
+    case "launch": return `${e.shooter ? "from " + e.shooter + " " : ""}→ ${e.target || "?"}`;
+    case "impact": return `→ ${e.target || "?"}${e.flight_time_s !== undefined ? ` after ${fmt(e.flight_time_s, 1)} s` : ""}`;
+    case "miss": return `→ ${e.target || "?"}${e.reason ? ` (${e.reason})` : ""}`;
+    case "land": case "hover": return `${e.on ? "on " + e.on : ""}`;
+    case "takeoff": return `${e.from ? "from " + e.from : ""}`;
     case "collision": return `with ${e.other}`;
     case "start": return `scenario ${e.scenario} (seed ${e.seed})`;
     default: {
@@ -149,15 +155,21 @@ function eventText(e) {
 function addEvent(e) {
   state.events.push(e);
   if (state.events.length > 4 * MAX_EVENTS) state.events.splice(0, state.events.length - 2 * MAX_EVENTS);
-  const li = document.createElement("li");
+  const list = $("#events");
+  const top = list.firstElementChild;
+  // a helicopter reports many small order changes: fold a run of orders of one entity into one line
+  const fold = e.kind === "order" && top && top.dataset.kind === "order" && top.dataset.entity === (e.entity || "");
+  const li = fold ? top : document.createElement("li");
+  const count = fold ? Number(top.dataset.count || 1) + 1 : 1;
+  li.dataset.count = String(count);
   li.className = `event ${e.kind}`;
   li.dataset.kind = e.kind;
   li.dataset.entity = e.entity || "";
   li.innerHTML = `<span class="t">${fmtTime(e.t)}</span><span class="kind">${esc(e.kind)}</span>` +
-    `<span class="who">${esc(e.entity || "")}</span> <span class="what">${esc(eventText(e))}</span>`;
+    `<span class="who">${esc(e.entity || "")}</span> <span class="what">${esc(eventText(e))}</span>` +
+    (count > 1 ? ` <span class="count">(${count} orders)</span>` : "");
   if (e.why) li.title = e.why;
-  const list = $("#events");
-  list.prepend(li);
+  if (!fold) list.prepend(li);
   while (list.children.length > MAX_EVENTS) list.lastChild.remove();
 }
 

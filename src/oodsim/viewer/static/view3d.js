@@ -8,6 +8,7 @@ import * as THREE from "./vendor/three.module.min.js";
 const COLOURS = { CG: 0x4aa3ff, CV: 0xb58cff, AOR: 0xffa94d, HELO: 0x57c27a, SAM: 0xff5a4a, AIR: 0xff3b3b };
 const HULL = { CG: [189, 18, 12], CV: [333, 45, 20], AOR: [264, 36, 14] }; // length, beam, deck height (yd)
 const SIZE_K = 3;
+const LABEL_W = 0.16; // label sprite width, fraction of the view height (no size attenuation)
 
 const P = (x, y, z) => new THREE.Vector3(x, z || 0, -y);
 
@@ -133,7 +134,7 @@ export function createView3d(el, { select }) {
     const g = c.getContext("2d");
     g.font = "28px system-ui"; g.fillStyle = "#dbe4ec"; g.textBaseline = "middle";
     g.fillText(text, 4, 32);
-    const sp = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false, transparent: true }));
+    const sp = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false, transparent: true, sizeAttenuation: false }));
     sp.userData.text = text;
     return sp;
   }
@@ -170,7 +171,7 @@ export function createView3d(el, { select }) {
     }
     g.traverse((o) => { o.userData.entity = e.id; });
     const lb = label(e.id);
-    lb.scale.set(600, 150, 1);
+    lb.scale.set(LABEL_W, LABEL_W / 4, 1);
     scene.add(g, lb);
     return { group: g, label: lb, cls: e.cls };
   }
@@ -198,13 +199,15 @@ export function createView3d(el, { select }) {
       let ent = entities.get(e.id);
       if (!ent) { ent = makeEntity(e); entities.set(e.id, ent); }
       ent.group.position.copy(P(e.x, e.y, e.z || 0));
-      ent.group.rotation.set(0, -((e.heading || 0) * Math.PI) / 180, 0, "YXZ");
+      const pitch = e.cls === "SAM" || e.cls === "AIR" ? ((e.pitch || 0) * Math.PI) / 180 : 0; // nose up > 0
+      ent.group.rotation.set(pitch, -((e.heading || 0) * Math.PI) / 180, 0, "YXZ");
       const text = `${e.id}${e.cls === "HELO" || e.cls === "SAM" || e.cls === "AIR" ? " " + Math.round(e.z || 0) + " yd" : ""}`;
       if (ent.label.userData.text !== text) {
         scene.remove(ent.label); ent.label.material.map.dispose(); ent.label.material.dispose();
-        ent.label = label(text); ent.label.scale.set(600, 150, 1); scene.add(ent.label);
+        ent.label = label(text); ent.label.scale.set(LABEL_W, LABEL_W / 4, 1); scene.add(ent.label);
       }
-      ent.label.position.copy(P(e.x, e.y, (e.z || 0) + 120));
+      ent.label.position.copy(P(e.x, e.y, (e.z || 0) + 60));
+      ent.label.center.set(0, 0);
       if (trailData && trailData[e.id]) trailLine(e.id, trailData[e.id], e);
       if (e.cls in HULL) { sx += e.x; sy += e.y; n += 1; }
       if (e.id === selected) followTarget = P(e.x, e.y, e.z || 0);

@@ -1,0 +1,201 @@
+"""The viewer in a real browser: Debian's Chromium driven by Playwright, server in-process on a free port.
+
+Lake tests cover the page, panels, pause and the 3-D toggle; box tests (helicopter and missile) use the
+built-in `box` scenario without its scripted [[command]] entries, so only the page's buttons act.
+"""
+
+import json
+import time
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import expect, sync_playwright
+
+from oodsim.sim.simulation import Simulation
+from oodsim.viewer.server import ViewerServer
+from oodsim.viewer.sources import LiveSource
+from oodsim.world.scenario import load_scenario
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]  # software WebGL for the 3-D view
+
+
+@pytest.fixture(scope="module")
+def browser():
+    assert Path(CHROMIUM).exists(), f"{CHROMIUM} is missing: apt-get install -y chromium"
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+class Viewer:
+    """A live source + server + page; `errors` collects uncaught page errors and console errors."""
+
+    def __init__(self, browser, scenario, rate):
+        self.src = LiveSource(Simulation(scenario), rate=rate).start()
+        self.srv = ViewerServer(self.src, "127.0.0.1", 0).start()
+        self.page = browser.new_page(viewport={"width": 1400, "height": 850})
+        self.errors = []
+        self.page.on("pageerror", lambda e: self.errors.append(f"pageerror: {e}"))
+        self.page.on("console", lambda m: self.errors.append(f"console: {m.text}") if m.type == "error" else None)
+        self.page.goto(self.srv.url)
+
+    def row(self, ident):
+        return self.page.locator(f"#entities tr[data-id='{ident}']")
+
+    def sim_time(self):
+        return self.page.evaluate("window.oodsim.frame ? window.oodsim.frame.t : null")
+
+    def wait_time_past(self, t, timeout=5.0):
+        """Poll (the page's CSP forbids wait_for_function's eval) until the page shows sim time > t."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if (self.sim_time() or 0.0) > t:
+                return
+            time.sleep(0.05)
+        raise AssertionError(f"sim time on the page stayed at {self.sim_time()} <= {t} for {timeout} s")
+
+    def close(self):
+        self.page.close()
+        self.srv.stop()
+        self.src.stop()
+
+
+@pytest.fixture
+def lake(browser):
+    v = Viewer(browser, load_scenario("lake"), rate=4.0)
+    yield v
+    v.close()
+
+
+def box_without_script(tmp_path):
+    """The built-in box scenario with its scripted commands removed (the page gives the orders)."""
+    from importlib import resources
+
+    text = resources.files("oodsim.world.scenarios").joinpath("box.toml").read_text(encoding="utf-8")
+    path = tmp_path / "box-unscripted.toml"
+    path.write_text(text.split("[[command]]")[0], encoding="utf-8")
+    return load_scenario(str(path))
+
+
+@pytest.fixture
+def box(browser, tmp_path):
+    v = Viewer(browser, box_without_script(tmp_path), rate=16.0)
+    yield v
+    v.close()
+
+
+# ------------------------------------------------------------------------------------------ lake
+def test_page_lists_ships_draws_the_chart_and_explains_orders(lake):
+    """CG and CV are listed with their class; the chart canvas is drawn; a clicked ship shows its orders' why."""
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    expect(lake.row("CV-63").locator("td.cls")).to_have_text("CV")
+    expect(lake.row("CG-52").locator("td.status")).to_have_text("underway")
+    for label in ("Land on carrier", "Hover over cruiser", "Launch", "Fire (F)", "Pause", "1×", "4×", "16×"):
+        expect(page.get_by_role("button", name=label, exact=True)).to_be_visible()
+    # the lake's water is drawn: the canvas centre is water blue, not empty
+    rgb = page.evaluate("""() => { const c = document.querySelector('#chart');
+        const g = c.getContext('2d'); const d = g.getImageData(c.width / 2, c.height / 2, 1, 1).data;
+        return [d[0], d[1], d[2], d[3]]; }""")
+    assert rgb[3] == 255 and rgb[2] > rgb[0]
+    expect(page.locator("#events li[data-kind='order']").first).to_be_visible(timeout=10_000)
+    lake.row("CG-52").click()
+    expect(page.locator("#selected-name")).to_have_text("— CG-52")
+    expect(page.locator("#decisions .rules").first).to_contain_text("rules:", timeout=10_000)
+    assert lake.errors == []
+
+
+def test_pause_stops_sim_time(lake):
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="Pause", exact=True).click()
+    expect(page.locator("#btn-pause")).to_have_attribute("aria-pressed", "true")
+    t0 = lake.sim_time()
+    time.sleep(1.0)
+    assert lake.sim_time() == t0 and abs(lake.src.sim.t - t0) < 0.01
+    page.get_by_role("button", name="Pause", exact=True).click()
+    expect(page.locator("#btn-pause")).to_have_attribute("aria-pressed", "false")
+    lake.wait_time_past(t0 + 1.0)
+    assert lake.errors == []
+
+
+def test_rate_buttons_change_the_pace(lake):
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="16×", exact=True).click()
+    expect(page.locator("button.rate.active")).to_have_text("16×")
+    assert lake.src.rate == 16.0
+
+
+def test_3d_view_toggles_without_page_errors(lake):
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="3-D", exact=True).click()
+    expect(page.locator("#view3d canvas")).to_be_visible(timeout=10_000)
+    page.wait_for_timeout(800)  # a few frames rendered in 3-D
+    assert page.evaluate("window.oodsim.view3d.available") is True
+    page.get_by_role("button", name="3-D", exact=True).click()
+    expect(page.locator("#chart")).to_be_visible()
+    assert lake.errors == []
+
+
+def test_malformed_command_from_the_page_is_refused(lake):
+    """Raw messages over the page's own socket: errors come back, the simulation goes on."""
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    replies = page.evaluate("""() => new Promise((resolve) => {
+        const ws = new WebSocket(`ws://${location.host}/ws`), out = [];
+        const bad = ['{"cmd": "fire", "target": "(assert (kill))"}', 'rm -rf /', '{"cmd": "eval", "code": "1"}'];
+        ws.onopen = () => bad.forEach((b) => ws.send(b));
+        ws.onmessage = (ev) => { const m = JSON.parse(ev.data); if (m.type === 'error') out.push(m.error);
+                                 if (out.length === bad.length) { ws.close(); resolve(out); } };
+        setTimeout(() => resolve(out), 5000); })""")
+    assert len(replies) == 3 and "entity id" in replies[0] and "not JSON" in replies[1] and "unknown command" in replies[2]
+    page.evaluate("window.oodsim.send({cmd: 'land'})")  # the lake has no helicopter: refused, shown on the page
+    expect(page.locator("#message.error")).to_contain_text("no helicopter")
+    t0 = lake.sim_time()
+    lake.wait_time_past(t0 + 0.5)
+    assert lake.src.error is None and lake.errors == []
+
+
+# ------------------------------------------------------------------------------------------- box
+def test_box_lists_cruiser_carrier_and_helo(box):
+    for ident, cls in (("CG-52", "CG"), ("CV-63", "CV"), ("HELO-1", "HELO")):
+        expect(box.row(ident).locator("td.cls")).to_have_text(cls, timeout=10_000)
+    expect(box.page.locator("#entities tr.hostile").first).to_be_visible()
+    assert box.page.evaluate("window.oodsim.world.box.edges.length") == 8
+
+
+def test_land_on_carrier_puts_the_helo_on_deck(box):
+    page = box.page
+    expect(box.row("HELO-1")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="Land on carrier", exact=True).click()
+    expect(page.locator("#message.ok")).to_contain_text("HELO-1: land CV-63")
+    expect(box.row("HELO-1").locator("td.status")).to_have_text("on deck", timeout=40_000)
+    expect(page.locator("#events li[data-kind='land']").first).to_be_visible()
+    assert box.errors == []
+
+
+def test_f_key_fires_a_sam_that_impacts(box):
+    page = box.page
+    expect(box.row("CG-52")).to_be_visible(timeout=10_000)
+    page.locator("#chart").click(position={"x": 5, "y": 5})  # focus the page, select nothing
+    page.keyboard.press("f")
+    expect(page.locator("#events li[data-kind='launch']").first).to_be_visible(timeout=10_000)
+    expect(page.locator("#entities td.cls", has_text="SAM").first).to_be_visible(timeout=10_000)
+    expect(page.locator("#events li[data-kind='impact']").first).to_be_visible(timeout=30_000)
+    assert box.errors == []
+
+
+def test_3d_view_of_the_box_without_page_errors(box):
+    page = box.page
+    expect(box.row("HELO-1")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="Fire (F)", exact=True).click()
+    page.get_by_role("button", name="3-D", exact=True).click()
+    expect(page.locator("#view3d canvas")).to_be_visible(timeout=10_000)
+    page.wait_for_timeout(1500)
+    assert box.errors == []
