@@ -22,7 +22,7 @@ from .tracks import near_misses, pair_geometry, read_tracks
 
 NEAR_MISS_YD = 500.0
 PROGRESS_EVERY_S = 60.0  # simulated seconds between progress messages from a worker
-GOAL_CHUNK_S = 60.0  # with stop_at_goal: check arrival this often
+GOAL_CHUNK_S = 20.0  # with stop_at_goal: check arrival this often (simulated s)
 
 
 @dataclass
@@ -45,17 +45,14 @@ def _init_worker(queue) -> None:
     _progress = queue
 
 
-def _arrived(sim) -> bool:
-    """Every ship with a goal is inside twice the arrival radius and almost stopped."""
-    s, done = sim.fleet.state, True
-    index = {e.id: i for i, e in enumerate(sim.scenario.entities)}
-    for e in sim.scenario.entities:
-        if e.goal is None:
-            continue
-        i = index[e.id]
-        d = float(np.hypot(s.x[i] - e.goal[0], s.y[i] - e.goal[1]))
-        done &= d < 2 * DEFAULT_PARAMS["goal_arrive"] and float(sim.fleet.speed_kts[i]) < 0.5
-    return done and any(e.goal is not None for e in sim.scenario.entities)
+def _reach(sim, reached: set) -> bool:
+    """Add ships inside twice the arrival radius of their goal to `reached`; True once all goal ships are in."""
+    s = sim.fleet.state
+    goals = [(i, e) for i, e in enumerate(sim.scenario.entities) if e.goal is not None]
+    for i, e in goals:
+        if float(np.hypot(s.x[i] - e.goal[0], s.y[i] - e.goal[1])) < 2 * DEFAULT_PARAMS["goal_arrive"]:
+            reached.add(e.id)
+    return bool(goals) and len(reached) == len(goals)
 
 
 def run_job(job: Job, progress=None) -> dict:
@@ -79,7 +76,8 @@ def run_job(job: Job, progress=None) -> dict:
     wall = 0.0
     try:
         if job.stop_at_goal:
-            while sim.t < job.duration - 1e-9 and not _arrived(sim):
+            reached: set = set()
+            while sim.t < job.duration - 1e-9 and not _reach(sim, reached):
                 sim.run(min(GOAL_CHUNK_S, job.duration - sim.t), progress=tick)
                 wall += sim.stats.wall_seconds
         else:
