@@ -122,3 +122,19 @@ def test_imminent_grounding_outranks_collision_avoidance():
             for k, v in near.items()}
     o = eng.decide(0.0, s, c, shore=near)
     assert o[0].rules[-1] == "shore-near-steer-open-side" and o[0].heading == 330.0
+
+
+def test_an_avoiding_turn_into_shoal_water_slows_down_instead():
+    from test_ood_support import contacts
+
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 4000], [0, 4000], [0, 270], [15, 15], ood=[True, False],
+              tactical_diameter=[1000.0, 1000.0])
+    # starboard (where the give-way turn goes) is shoal water 0.8 x get-no-closer-than away
+    sh = shore(ahead=BIG, stbd=0.8 * LIMIT)
+    sh = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in sh.items()}
+    o = eng.decide(0.0, s, contacts(s), shore=sh)
+    assert [x.ship for x in o] == ["A"]
+    assert o[0].rules[-1] == "colreg-avoid-slow-instead"
+    assert o[0].heading == 0.0 and o[0].speed == pytest.approx(7.5)  # kept her heading, took way off
+    assert "shoal water" in o[0].why

@@ -255,12 +255,44 @@
   (retract ?e)
   (modify ?r (heading ?bh) (speed ?bs) (other ?c) (since ?t)))
 
+;;; ---------------------------------------------------------------- shoal water on the avoiding course
+(defrule colreg-course-into-shore-flag
+  "Beyond the seed (Rule 8 a, good seamanship): the avoiding course points at shore closer than
+   get-no-closer-than (the ray nearest the turn, or ahead for a small one)."
+  (declare (salience ?*assess*))
+  (logical (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs))
+           (ship (id ?o) (heading ?h) (tactical-diameter ?td))
+           (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
+                  (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90)))
+  (test (< (if (< (abs (angle-diff ?crs ?h)) 15.0) then ?a
+            else (ray-toward (angle-diff ?crs ?h) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90))
+           (gnct ?td)))
+  =>
+  (assert (course-blocked (own ?o) (other ?c) (course ?crs))))
+
 ;;; ---------------------------------------------------------------- intents
+(defrule colreg-avoid-slow-instead
+  "The avoiding course would put her aground: keep the heading and take way off instead (slow-factor
+   of the base speed); the shore rules keep her off the shore."
+  (declare (salience ?*collision*))
+  (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
+                      (course ?crs) (base-speed ?bs) (intent ?in) (rules $?r))
+           (course-blocked (own ?o) (other ?c))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
+  =>
+  (bind ?spd (* ?*slow-factor* ?bs))
+  (assert (intent (own ?o) (level ?*collision*) (rank ?cpa) (heading -1.0) (speed ?spd)
+                  (rules (add-rule ?r colreg-avoid-slow-instead))
+                  (why (str-cat (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs "")
+                                "; course " (fmt-deg ?crs) " leads into shoal water, slow to "
+                                (fmt-kt ?spd) " kt instead")))))
+
 (defrule colreg-avoid-steer
   "Steer the avoiding course and speed; among several threats the smallest CPA ranks first."
   (declare (salience ?*collision*))
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
                       (course ?crs) (speed ?spd) (base-speed ?bs) (intent ?in) (aim ?aim) (rules $?r))
+           (not (course-blocked (own ?o) (other ?c)))
            (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
   =>
   (assert (intent (own ?o) (level ?*collision*) (rank ?cpa) (heading ?crs) (speed ?spd)
