@@ -58,8 +58,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "helo_speed_factor": 3.0,  # approach at this times the ship's speed (seed) ...
     "helo_min_approach": 40.0,  # kt: ... and at least this
     "helo_approach_height": 40.0,  # yd above the deck while approaching
-    "helo_final_range": 60.0,  # yd: inside this of the aim point hold the heading
-    "helo_close_time": 8.0,  # s: closing speed = range / this
+    "helo_close_time": 8.0,  # s: closing speed = range / this near the ship (Python: intercept-*)
     "helo_align": 15.0,  # deg: heading matched within this
     "helo_goaround_speed": 60.0,  # kt
     "helo_astern": 600.0,  # yd: approach point astern of the aim point (Python computes its bearing)

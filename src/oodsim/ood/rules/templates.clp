@@ -167,6 +167,11 @@
   (slot how (type SYMBOL) (allowed-symbols ahead bow flank))
   (slot rule (type SYMBOL)))                  ; the rule that raised it
 
+(deftemplate course-blocked "An encounter's avoiding course points at shore inside get-no-closer-than (logical)."
+  (slot own (type SYMBOL))
+  (slot other (type SYMBOL))
+  (slot course (type FLOAT)))                 ; deg true: the blocked avoiding course
+
 (deftemplate proposal "Where a zone rule would turn when the shore is near (logical)."
   (slot own (type SYMBOL))
   (slot heading (type FLOAT))                 ; deg true
@@ -335,11 +340,10 @@
   ?*helo-speed-factor* = 3.0    ; approach at this times the ship's speed (seed) ...
   ?*helo-min-approach* = 40.0   ; kt: ... and at least this fast
   ?*helo-approach-height* = 40.0 ; yd above the deck while approaching or going around
-  ?*helo-final-range* = 60.0    ; yd: inside this of the aim point, hold the heading (no bearing chase)
-  ?*helo-close-time* = 8.0      ; s: closing speed on the aim point = range / this (decelerate in time)
+  ?*helo-close-time* = 8.0      ; s: closing speed on the aim point = range / this near her (Python)
   ?*helo-align* = 15.0          ; deg: heading matched when within this of the ship's
   ?*helo-goaround-speed* = 60.0 ; kt: going around to the approach point astern
-  ?*helo-astern* = 600.0        ; yd: the approach point this far astern of the aim point
+  ?*helo-astern* = 600.0        ; yd: the approach point this far astern of the aim point (Python)
   ?*helo-astern-capture* = 150.0 ; yd: approach point reached inside this
   ?*helo-station-time* = 10.0   ; s: over the deck, close the along-deck offset in about this time
   ?*helo-lateral-gain* = 1.0    ; deg of heading per yd of athwartships offset over the deck ...
@@ -387,7 +391,10 @@
   (slot heading-error (type FLOAT) (default 0.0))    ; deg signed: ship heading - helo heading
   (slot over (type SYMBOL) (allowed-symbols no yes) (default no)) ; inside the deck footprint (x-y)
   (slot astern-bearing (type FLOAT) (default 0.0))   ; deg true to the approach point astern
-  (slot astern-range (type FLOAT) (default 1.0e9)))  ; yd
+  (slot astern-range (type FLOAT) (default 1.0e9))   ; yd
+  (slot intercept-heading (type FLOAT) (default 0.0)) ; deg true and kt of the velocity that keeps hers and
+  (slot intercept-speed (type FLOAT) (default 0.0)))  ; closes on the aim point (helo-speed-factor x her
+                                                      ; speed far out, range / helo-close-time near)
 
 (deftemplate missile "A SAM in flight and its target's line of sight."
   (slot id (type SYMBOL))
