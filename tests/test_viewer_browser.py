@@ -83,7 +83,7 @@ def box_without_script(tmp_path):
 
 @pytest.fixture
 def box(browser, tmp_path):
-    v = Viewer(browser, box_without_script(tmp_path), rate=16.0)
+    v = Viewer(browser, box_without_script(tmp_path), rate=64.0)  # as fast as the machine allows
     yield v
     v.close()
 
@@ -175,7 +175,8 @@ def test_land_on_carrier_puts_the_helo_on_deck(box):
     expect(box.row("HELO-1")).to_be_visible(timeout=10_000)
     page.get_by_role("button", name="Land on carrier", exact=True).click()
     expect(page.locator("#message.ok")).to_contain_text("HELO-1: land CV-63")
-    expect(box.row("HELO-1").locator("td.status")).to_have_text("on deck", timeout=40_000)
+    # about 150 s of sim time from the box's start (5 s at full speed on an idle machine)
+    expect(box.row("HELO-1").locator("td.status")).to_have_text("on deck", timeout=60_000)
     expect(page.locator("#events li[data-kind='land']").first).to_be_visible()
     assert box.errors == []
 
@@ -199,3 +200,33 @@ def test_3d_view_of_the_box_without_page_errors(box):
     expect(page.locator("#view3d canvas")).to_be_visible(timeout=10_000)
     page.wait_for_timeout(1500)
     assert box.errors == []
+
+
+# ----------------------------------------------------------------------------------------- replay
+def test_replay_slider_moves_time_and_rebuilds_the_event_feed(browser, tmp_path):
+    from oodsim.cli import main
+    from oodsim.viewer.sources import ReplaySource
+
+    out = tmp_path / "run"
+    assert main(["run", "lake", "--duration", "120", "--out", str(out), "--quiet"]) == 0
+    src = ReplaySource(out, rate=1.0).start()
+    srv = ViewerServer(src, "127.0.0.1", 0).start()
+    page = browser.new_page(viewport={"width": 1400, "height": 850})
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        page.goto(srv.url)
+        expect(page.locator("#slider")).to_be_visible(timeout=10_000)
+        expect(page.locator("#entities tr[data-id='CV-63']")).to_be_visible()
+        expect(page.get_by_role("button", name="Land on carrier", exact=True)).to_be_disabled()
+        page.locator("#slider").evaluate("(el) => { el.value = 100; el.dispatchEvent(new Event('change')); }")
+        expect(page.locator("#clock")).to_have_text("00:01:40", timeout=5_000)
+        n_late = page.locator("#events li").count()
+        page.locator("#slider").evaluate("(el) => { el.value = 0; el.dispatchEvent(new Event('change')); }")
+        expect(page.locator("#clock")).to_have_text("00:00:00", timeout=5_000)
+        assert page.locator("#events li").count() <= n_late
+        assert errors == []
+    finally:
+        page.close()
+        srv.stop()
+        src.stop()

@@ -274,3 +274,35 @@ def test_core_never_imports_the_viewer():
                  and ("oodsim.viewer" in p.read_text() or "from ..viewer" in p.read_text()
                       or "from .viewer" in p.read_text())]
     assert offenders == []
+
+
+def test_oodsim_serve_console_script_serves_and_stops_on_ctrl_c():
+    """The installed `oodsim serve lake` listens on loopback, answers /api/world, exits 0 on SIGINT."""
+    import shutil
+    import signal
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    exe = shutil.which("oodsim", path=str(Path(sys.executable).parent)) or "oodsim"
+    p = subprocess.Popen([exe, "serve", "lake", "--port", str(port), "--rate", "8"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline, world = time.monotonic() + 30, None
+        while time.monotonic() < deadline and world is None:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/world", timeout=1) as r:
+                    world = json.loads(r.read())
+            except OSError:
+                assert p.poll() is None, p.stderr.read()
+                time.sleep(0.2)
+        assert world["name"] == "lake" and world["mode"] == "live"
+        conns = [c for c in subprocess.run(["ss", "-ltnH"], capture_output=True, text=True).stdout.splitlines()
+                 if f":{port} " in c]
+        assert conns and all("127.0.0.1:" in c for c in conns)
+    finally:
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=20)
+    assert p.returncode == 0, err
+    assert f"http://127.0.0.1:{port}/" in err

@@ -121,7 +121,10 @@ def serve(args) -> int:
     print(f"oodsim serve: {source.describe()} on {server.url} (Ctrl-C stops)", file=sys.stderr, flush=True)
     try:
         server.run()
+    except KeyboardInterrupt:  # Ctrl-C is how a serve session ends: not an error
+        pass
     finally:
         source.stop()
         server.sock.close()
+    print(f"oodsim serve: stopped at t = {source.sim_time:.1f} s", file=sys.stderr)
     return 0
