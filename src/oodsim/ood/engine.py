@@ -69,7 +69,7 @@ _SHORE_RAY_SLOTS = ("clear-port-90", "clear-port-60", "clear-port-30",
 # numeric slots of the air fact tables, in the order of the arrays Python passes (dict keys with _)
 HELO_NUM = ("x", "y", "z", "heading", "speed", "ordered-heading", "ordered-speed", "ordered-altitude")
 DECK_NUM = ("bearing", "range", "fwd", "stbd", "z", "ship-heading", "ship-speed", "heading-error",
-            "astern-bearing", "astern-range")
+            "astern-bearing", "astern-range", "intercept-heading", "intercept-speed")
 MISSILE_NUM = ("heading", "pitch", "speed", "target-bearing", "target-elevation", "target-range",
                "bearing-rate", "elevation-rate", "closing", "los-off", "time")
 _ID_RE = re.compile(r'^[^\s()"&|<~;?$]+$')
@@ -370,7 +370,7 @@ class OODEngine:
         self._helos = _FactTable(self, "helo", ("id",), HELO_NUM, ("mode", "riding"),
                                  {"heading", "ordered-heading"})
         self._decks = _FactTable(self, "deck", ("helo", "ship"), DECK_NUM, ("class", "over"),
-                                 {"bearing", "ship-heading", "astern-bearing"})
+                                 {"bearing", "ship-heading", "astern-bearing", "intercept-heading"})
         self._missiles = _FactTable(self, "missile", ("id",), MISSILE_NUM, ("target", "phase"),
                                     {"heading", "target-bearing"})
         self._threats = _FactTable(self, "threat", ("own", "other"), ("range", "bearing", "elevation"), ("class",),

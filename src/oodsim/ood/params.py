@@ -53,7 +53,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "box_max_left": 150.0,  # deg: largest left turn in one order (longer turns in stages)
     "box_table": 1.0,  # 1 = the seed's crude collision table, 0 = off (COLREG rules instead)
     "box_collision_range": 3000.0,  # yd: collision flag range dead ahead (sectors scale it)
-    "box_avoid_offset": 90.0,  # deg: steer this far from the contact's bearing, away from her
+    "box_avoid_turn": 60.0,  # deg: turn this far away from a flagged contact (again while flagged)
     # helo.clp
     "helo_speed_factor": 3.0,  # approach at this times the ship's speed (seed) ...
     "helo_min_approach": 40.0,  # kt: ... and at least this

@@ -54,15 +54,57 @@ def draw_chart(ax, chart=None, area=None) -> None:
             ax.annotate(f"beacon {name}", (bx, by), fontsize=7, color="tab:red", xytext=(4, 4),
                         textcoords="offset points")
     if area is not None:
-        x0, y0, x1, y1 = area
-        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="tab:gray", lw=1.2))
+        draw_box(ax, area)
+
+
+def draw_box(ax, area, margins=None) -> None:
+    """The box world's operating area and the inner edges of its edge boxes (ships', helicopter's)."""
+    from ..ood.params import DEFAULT_PARAMS
+
+    x0, y0, x1, y1 = area
+    ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="tab:gray", lw=1.2, zorder=1))
+    if margins is None:
+        margins = (DEFAULT_PARAMS["box_margin"], DEFAULT_PARAMS["box_helo_margin"])
+    for m, ls, what in zip(margins, ("--", ":"), ("ships'", "helo's")):
+        m = min(m, min(x1 - x0, y1 - y0) / 3.0)
+        ax.add_patch(plt.Rectangle((x0 + m, y0 + m), x1 - x0 - 2 * m, y1 - y0 - 2 * m, fill=False, ec="0.55",
+                                   lw=0.7, ls=ls, zorder=1, label=f"edge boxes ({what}, {m:,.0f} yd)"))
+
+
+AIR_EVENTS = {"launch": ("^", "tab:red"), "land": ("v", "tab:green"), "takeoff": ("^", "tab:green"),
+              "hover": ("D", "tab:green")}
 
 
 def plot_run(run_dir: Path, title: str, chart=None, area=None, out_name: str = "tracks.png") -> Path:
+    """tracks.png; with air entities flying beyond the area a second, wide panel shows their paths."""
     run_dir = Path(run_dir)
     tracks = read_tracks(run_dir)
     events = read_events(run_dir)
-    fig, ax = plt.subplots(figsize=(10, 8))
+    air = {i: tr for i, tr in tracks.items() if tr["class"] in ("SAM", "AIR")}
+    wide = area is not None and any(
+        len(tr["x"]) and (tr["x"].min() < area[0] or tr["x"].max() > area[2] or tr["y"].min() < area[1]
+                          or tr["y"].max() > area[3]) for tr in air.values())
+    if wide:
+        fig, (ax, ax2) = plt.subplots(1, 2, figsize=(16, 8), gridspec_kw={"width_ratios": [1.2, 1]})
+        _draw_tracks(ax2, tracks, events, None, area, legend=False)
+        ax2.set_title("all air entities (missiles, aircraft)")
+        g = 0.15 * max(area[2] - area[0], area[3] - area[1])
+    else:
+        fig, ax = plt.subplots(figsize=(10, 8))
+    _draw_tracks(ax, tracks, events, chart, area)
+    if wide:
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlim(area[0] - g, area[2] + g)
+        ax.set_ylim(area[1] - g, area[3] + g)
+    ax.set_title(title)
+    fig.tight_layout()
+    path = run_dir / out_name
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _draw_tracks(ax, tracks, events, chart, area, legend=True) -> None:
     draw_chart(ax, chart, area)
     last = {}
     for ident, tr in tracks.items():
@@ -84,18 +126,20 @@ def plot_run(run_dir: Path, title: str, chart=None, area=None, out_name: str = "
         if kind == "order":
             ax.plot(px, py, ".", color="k", ms=3, zorder=4)
         elif kind in ("collision", "grounding", "miss", "impact"):
+            if "x" in ev and kind in ("miss", "impact"):
+                px, py = ev["x"], ev["y"]
             ax.plot(px, py, "x", color="red", ms=10, mew=2, zorder=5)
             ax.annotate(f"{kind} t={ev['t']:.0f}s", (px, py), color="red", fontsize=8, xytext=(5, -10),
+                        textcoords="offset points")
+        elif kind in AIR_EVENTS:
+            marker, colour = AIR_EVENTS[kind]
+            ax.plot(px, py, marker, color=colour, mec="k", ms=7, zorder=5)
+            ax.annotate(f"{kind} t={ev['t']:.0f}s", (px, py), color=colour, fontsize=7, xytext=(5, 5),
                         textcoords="offset points")
     ax.plot([], [], ".", color="k", label="order given")
     ax.plot([], [], "o", color="0.3", label="start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x, yards east")
     ax.set_ylabel("y, yards north")
-    ax.set_title(title)
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
-    fig.tight_layout()
-    path = run_dir / out_name
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    if legend:
+        ax.legend(loc="upper right", fontsize=7, framealpha=0.85)

@@ -140,6 +140,7 @@ class AirOps:
             hi, si = np.repeat(np.arange(nh), ns), np.tile(np.arange(ns), nh)
             fwd, stbd = helo.deck_offset(h.x[hi], h.y[hi], ax[si], ay[si], dh[si])
             bx, by = helo.deck_point(ax[si], ay[si], dh[si], -self.p["helo_astern"], 0.0)
+            ih, ispd = self._closing(h.x[hi], h.y[hi], ax[si], ay[si], dh[si], dv[si])
             out["decks"] = {
                 "helo": [self.helo_ids[i] for i in hi], "ship": [fleet.ids[j] for j in si],
                 "class": [fleet.classes[j] for j in si],
@@ -149,7 +150,8 @@ class AirOps:
                 "heading_error": units.norm180(dh[si] - h.heading[hi]),
                 "over": np.where((np.abs(fwd) <= hl[si]) & (np.abs(stbd) <= hw[si]), "yes", "no"),
                 "astern_bearing": units.bearing_to(bx - h.x[hi], by - h.y[hi]),
-                "astern_range": np.hypot(bx - h.x[hi], by - h.y[hi])}
+                "astern_range": np.hypot(bx - h.x[hi], by - h.y[hi]),
+                "intercept_heading": ih, "intercept_speed": ispd}
             if area is not None:
                 out["boxes"] = {"own": self.helo_ids, "kind": "helo", "heading": h.heading,
                                 "ordered_heading": self.h_heading,
@@ -185,6 +187,21 @@ class AirOps:
                                "target_elevation": elev, "target_range": rng, "bearing_rate": bd,
                                "elevation_rate": ed, "closing": closing, "los_off": off, "time": m.time}
         return out
+
+    def _closing(self, x, y, ax, ay, ship_heading, ship_kts):
+        """Heading (deg) and speed (kt) of the velocity that keeps the ship's velocity and closes on her
+        aim point at min(range / helo_close_time, the approach speed - her speed): v = v_ship + c r^."""
+        p = self.p
+        vs = units.kts_to_yds(ship_kts)
+        c_max = np.maximum(units.kts_to_yds(np.maximum(p["helo_speed_factor"] * ship_kts, p["helo_min_approach"])) - vs,
+                           0.0)
+        dx, dy = ax - x, ay - y
+        r = np.hypot(dx, dy)
+        c = np.minimum(c_max, r / p["helo_close_time"]) / np.maximum(r, 1e-9)
+        psi = np.radians(ship_heading)
+        vx, vy = vs * np.sin(psi) + c * dx, vs * np.cos(psi) + c * dy
+        return np.where(np.hypot(vx, vy) > 1e-6, units.bearing_to(vx, vy), ship_heading), \
+            units.yds_to_kts(np.hypot(vx, vy))
 
     def _target_index(self) -> np.ndarray:
         index = {a: i for i, a in enumerate(self.air_ids)}

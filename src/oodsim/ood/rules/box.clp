@@ -72,15 +72,15 @@
   (assert (box-collision (own ?o) (other ?c))))
 
 (defrule box-collision-turn-away
-  "Collision flag: turn away from her (seed): to starboard when she is on the port side, to port
-   when she is on the starboard side; steer her true bearing -/+ box-avoid-offset."
+  "Collision flag: turn away from her (seed): box-avoid-turn to starboard when she is on the port
+   side, to port when she is on the starboard side; once that turn is done, again while flagged."
   (declare (salience ?*collision*))
   (logical (box-collision (own ?o) (other ?c))
-           (contact (own ?o) (other ?c) (range ?r) (rel-bearing ?rb) (true-bearing ?tb))
+           (contact (own ?o) (other ?c) (range ?r) (rel-bearing ?rb))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh)))
   =>
   (bind ?port (> ?rb 180.0))
-  (bind ?hd (norm360 (if ?port then (+ ?tb ?*box-avoid-offset*) else (- ?tb ?*box-avoid-offset*))))
+  (bind ?hd (norm360 (if ?port then (+ ?h ?*box-avoid-turn*) else (- ?h ?*box-avoid-turn*))))
   (assert (intent (own ?o) (level ?*collision*) (rank ?r) (heading (steer-or-keep ?h ?oh ?hd))
                   (rules box-collision-table-flag box-collision-turn-away)
                   (why (format nil "collision table: %s bearing %s° rel, %s yd → turn %s to %s"

@@ -8,13 +8,8 @@
 ;;; her course and speed, then ride the deck (ride mode: stays on deck while she turns); over the deck
 ;;; with the wrong heading -> go around to a point astern and approach again.  Hover: the same
 ;;; approach, then hold station helo-hover-height above her deck.  Launch: climb and accelerate to
-;;; preset values, then fly the box rules.  Python precomputes the `deck` geometry.
-
-(deffunction helo-approach-speed "kt: the seed's 3 x the ship's speed, at least helo-min-approach,
-  slowed so that the closing speed is range / helo-close-time."
-  (?ship-speed ?range)
-  (min (max (* ?*helo-speed-factor* ?ship-speed) ?*helo-min-approach*)
-       (+ ?ship-speed (/ (/ ?range ?*helo-close-time*) ?*kt-yds*))))
+;;; preset values, then fly the box rules.  Python precomputes the `deck` geometry, including the
+;;; closing velocity (intercept-heading/-speed) for helo-speed-factor.
 
 (deffunction helo-station-speed "kt: the ship's speed, corrected to close the along-deck offset ?fwd."
   (?ship-speed ?fwd)
@@ -104,17 +99,18 @@
   (modify ?t (phase approach) (since ?*now*)))
 
 (defrule helo-approach-steer
-  "Approach: steer at the deck's aim point at 3 x her speed, slowing as it closes."
+  "Approach: close on the deck's aim point at 3 x her speed (her velocity plus a closing speed that
+   shrinks with the range, so the helicopter arrives over the deck flying with her)."
   (declare (salience ?*air*))
   (logical (helo-task (own ?h) (task ?k) (phase approach) (on ?s))
-           (deck (helo ?h) (ship ?s) (over no) (bearing ?b) (range ?r) (z ?dz) (ship-speed ?ss)))
+           (deck (helo ?h) (ship ?s) (over no) (bearing ?b) (range ?r) (z ?dz)
+                 (intercept-heading ?ih) (intercept-speed ?is)))
   =>
-  (bind ?spd (helo-approach-speed ?ss ?r))
-  (assert (air-intent (own ?h) (level ?*air*) (heading (if (> ?r ?*helo-final-range*) then ?b else -1.0))
-                      (speed ?spd) (altitude (+ ?dz ?*helo-approach-height*)) (mode fly)
+  (assert (air-intent (own ?h) (level ?*air*) (heading ?ih) (speed ?is)
+                      (altitude (+ ?dz ?*helo-approach-height*)) (mode fly)
                       (rules helo-command-land-accept helo-approach-steer)
                       (why (format nil "helo %s: %s bears %s, %s yd → steer %s at %s kt" ?k ?s (fmt-deg ?b)
-                                   (fmt-yd ?r) (fmt-deg ?b) (fmt-kt ?spd))))))
+                                   (fmt-yd ?r) (fmt-deg ?ih) (fmt-kt ?is))))))
 
 (defrule helo-go-around-steer
   "Go around: fly to the approach point astern of the ship."

@@ -336,7 +336,7 @@
   ?*box-max-left* = 150.0       ; deg: largest left turn in one order (longer ones go in stages)
   ?*box-table* = 1.0            ; 1 = the seed's bearing/range collision table, 0 = off (COLREG instead)
   ?*box-collision-range* = 3000.0 ; yd: flag range dead ahead; each sector of the table scales it
-  ?*box-avoid-offset* = 90.0    ; deg: steer this far from the contact's true bearing, away from her
+  ?*box-avoid-turn* = 60.0      ; deg: turn this far away from a flagged contact (again while flagged)
   ?*helo-speed-factor* = 3.0    ; approach at this times the ship's speed (seed) ...
   ?*helo-min-approach* = 40.0   ; kt: ... and at least this fast
   ?*helo-approach-height* = 40.0 ; yd above the deck while approaching or going around
