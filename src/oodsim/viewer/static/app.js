@@ -270,7 +270,8 @@ function drawChart() {
       ctx.fillStyle = "rgba(255,255,255,.04)"; ctx.fill();
       ctx.strokeStyle = "rgba(200,220,240,.25)"; ctx.setLineDash([3, 4]); ctx.stroke(); ctx.setLineDash([]);
       const [px, py] = toScreen((x0 + x1) / 2, (y0 + y1) / 2);
-      ctx.fillStyle = "rgba(200,220,240,.45)"; ctx.fillText(`edge ${e.name}`, px, py);
+      const wide = Math.min(x1 - x0, y1 - y0) * state.view.scale > 40;
+      ctx.fillStyle = "rgba(200,220,240,.45)"; if (wide) ctx.fillText(`edge ${e.name}`, px, py);
     }
     const [x0, y0, x1, y1] = box.area;
     poly([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
@@ -347,9 +348,9 @@ function drawEntities() {
     if (e.x === null) continue;
     const [px, py] = toScreen(e.x, e.y);
     const col = CLASS_COLOURS[e.cls] || "#bbb";
-    // heading vector: where the entity will be in one minute, at least 18 px long
+    // heading vector: where the entity will be in one minute, 18 to 150 px long
     const h = (e.heading || 0) * Math.PI / 180;
-    const len = Math.max(18, (e.speed || 0) * 0.5626 * 60 * state.view.scale);
+    const len = Math.min(150, Math.max(18, (e.speed || 0) * 0.5626 * 60 * state.view.scale));
     ctx.strokeStyle = col; ctx.beginPath(); ctx.moveTo(px, py); ctx.lineTo(px + Math.sin(h) * len, py - Math.cos(h) * len); ctx.stroke();
     drawSymbol(e, px, py);
     if (e.id === state.selected) { ctx.strokeStyle = "#fff"; ctx.lineWidth = 1.5; ctx.beginPath(); ctx.arc(px, py, 16, 0, 2 * Math.PI); ctx.stroke(); ctx.lineWidth = 1; }
