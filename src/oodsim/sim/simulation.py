@@ -173,11 +173,12 @@ class Simulation:
         con, shore, zones = self.sense()
         self.last_contacts = con
         self._track_separation(con)
-        if not self.fleet.ood.any() and not len(self.air):
+        commands = self._due_commands()
+        if not self.fleet.ood.any() and not len(self.air) and not commands:
             return
         pic, n_remote = self.surface_picture()
         ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones, pic if n_remote else None)
-        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d, commands=self._due_commands(),
+        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d, commands=commands,
                                     **self.air_inputs())
         self.air.apply(self, self.engine.air_orders, self.engine.launches)
         for n in self.engine.notices:
