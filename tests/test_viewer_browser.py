@@ -109,6 +109,31 @@ def test_page_lists_ships_draws_the_chart_and_explains_orders(lake):
     assert lake.errors == []
 
 
+def test_chart_click_selects_an_entity_and_wheel_and_drag_move_the_view(lake):
+    page = lake.page
+    expect(lake.row("CV-63")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="Pause", exact=True).click()
+    expect(page.locator("#btn-pause")).to_have_attribute("aria-pressed", "true")
+    box = page.locator("#chart").bounding_box()
+    x, y = page.evaluate("""() => { const s = window.oodsim, v = s.view, c = document.querySelector('#chart');
+        const r = c.getBoundingClientRect(), e = s.frame.entities.find((e) => e.id === 'CV-63');
+        return [r.width / 2 + (e.x - v.cx) * v.scale, r.height / 2 - (e.y - v.cy) * v.scale]; }""")
+    page.mouse.click(box["x"] + x, box["y"] + y)
+    expect(page.locator("#selected-name")).to_have_text("— CV-63")
+    expect(lake.row("CV-63")).to_have_class("friendly selected")
+    scale0 = page.evaluate("window.oodsim.view.scale")
+    page.mouse.move(box["x"] + 300, box["y"] + 300)
+    page.mouse.wheel(0, -300)  # zoom in about the cursor
+    page.wait_for_timeout(100)
+    assert page.evaluate("window.oodsim.view.scale") > 1.3 * scale0
+    cx0 = page.evaluate("window.oodsim.view.cx")
+    page.mouse.down()
+    page.mouse.move(box["x"] + 200, box["y"] + 300, steps=5)
+    page.mouse.up()
+    assert page.evaluate("window.oodsim.view.cx") > cx0  # dragged west: the view centre moved east
+    assert lake.errors == []
+
+
 def test_pause_stops_sim_time(lake):
     page = lake.page
     expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
