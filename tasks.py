@@ -57,8 +57,8 @@ def ensure_debian_packages():
 
 def demo(extra):
     out = ROOT / "runs" / "demo"
-    sh(VENV / "bin" / "oodsim", "trial", "turn", "--class", "CG", "--out", out, *extra)
-    print(f"demo plot: {out / 'trial_turn_CG.png'}")
+    sh(VENV / "bin" / "oodsim", "run", "lake", "--duration", "3600", "--seed", "1", "--out", out, *extra)
+    print(f"demo plot: {out / 'tracks.png'}   decisions: oodsim why {out}")
 
 
 def test(extra):

@@ -71,7 +71,7 @@ def test_zone_turn_into_land_takes_the_open_side_instead(eng):
 
 
 def test_channel_zone_four_heading_000_steers_at_beacon_d(eng):
-    o = eng.decide(0.0, one(heading=0.0), shore=shore(port=300.0, stbd=300.0),
+    o = eng.decide(0.0, one(heading=0.0), shore=shore(port=1.2 * LIMIT, stbd=1.2 * LIMIT),
                    zones=zone("IV", d=20.0, f=200.0))
     assert o[0].heading == pytest.approx(20.0)
     assert "zone-channel-propose-beacon-d" in o[0].rules
@@ -138,3 +138,18 @@ def test_an_avoiding_turn_into_shoal_water_slows_down_instead():
     assert o[0].rules[-1] == "colreg-avoid-slow-instead"
     assert o[0].heading == 0.0 and o[0].speed == pytest.approx(7.5)  # kept her heading, took way off
     assert "shoal water" in o[0].why
+
+
+def test_a_channel_beacon_across_the_island_is_not_taken(eng):
+    # zone V, heading 320: the seed steers at beacon F (bearing 290) -- but the shore on that side
+    # (the island) is 400 yd off, so the ship turns to the open side instead
+    o = eng.decide(0.0, one(heading=320.0), shore=shore(ahead=700.0, port=400.0),
+                   zones=zone("V", d=140.0, f=290.0))
+    assert o[0].rules[-1] == "shore-near-steer-open-side" and 0 < (o[0].heading - 320.0) % 360 < 180
+
+
+def test_a_shore_turn_under_way_is_not_reversed(eng):
+    # turning right (ordered 030 from 000) with the shore near: a zone proposal to the left waits
+    o = eng.decide(0.0, one(heading=0.0, ordered=30.0), shore=shore(ahead=1000.0),
+                   zones=zone("I", rel=-120.0))
+    assert o == []

@@ -264,9 +264,7 @@
            (ship (id ?o) (heading ?h) (tactical-diameter ?td))
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90)))
-  (test (< (if (< (abs (angle-diff ?crs ?h)) 15.0) then ?a
-            else (ray-toward (angle-diff ?crs ?h) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90))
-           (gnct ?td)))
+  (test (< (ray-at (angle-diff ?crs ?h) ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) (gnct ?td)))
   =>
   (assert (course-blocked (own ?o) (other ?c) (course ?crs))))
 

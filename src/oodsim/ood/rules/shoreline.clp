@@ -40,19 +40,28 @@
   (assert (shore-near (own ?o) (range (min ?p30 ?s30)) (limit (gnct ?td)) (how flank)
                       (rule shore-flank-near-flag))))
 
+(deffunction not-reversing "TRUE unless the ship is already turning the other way from turn ?tu:
+  near the shore a turn under way is not reversed (no flip-flop between two shore turns)."
+  (?heading ?ordered ?tu)
+  (bind ?dir (turn-dir ?heading ?ordered))
+  (or (= ?dir 0) (= ?dir (sign ?tu))))
+
 (defrule shore-near-steer-proposal
-  "Shore near and the zone's turn leads to open water (the ray nearest its heading is clear) or
-   is a channel beacon: take the zone's heading."
+  "Shore near and the zone's turn leads to open water (the ray nearest its heading clear beyond
+   shore-clear-factor * the limit), or is a channel beacon whose ray is clear beyond the limit:
+   take the zone's heading."
   (declare (salience ?*shore*))
   (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
            (proposal (own ?o) (heading ?ph) (turn ?tu) (trusted ?tr) (rule ?pr) (why ?pw))
-           (shore (own ?o) (clear-port-90 ?p90) (clear-port-60 ?p60) (clear-port-30 ?p30)
-                  (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
+           (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
+                  (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh))
-           (test (or (eq ?tr yes)
-                     (and (>= (abs ?tu) ?*shore-min-turn*)
-                          (>= (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
-                              (* ?*shore-clear-factor* ?lim))))))
+           (test (not-reversing ?h ?oh ?tu))
+           (test (if (eq ?tr yes)
+                  then (>= (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
+                  else (and (>= (abs ?tu) ?*shore-min-turn*)
+                            (>= (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
+                                (* ?*shore-clear-factor* ?lim))))))
   =>
   (bind ?hd (steer-or-keep ?h ?oh ?ph))
   (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 0)) (heading ?hd)
@@ -68,6 +77,7 @@
            (shore (own ?o) (clear-port-90 ?p90) (clear-port-60 ?p60) (clear-port-30 ?p30)
                   (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh)))
+  (test (not-reversing ?h ?oh (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim))))
   =>
   (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim)))
   (bind ?target (norm360 (+ ?h ?tu)))

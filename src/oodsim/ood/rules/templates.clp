@@ -267,6 +267,11 @@
   (?range ?limit ?normal ?below)
   (if (< ?range (* ?*shore-emergency-factor* ?limit)) then (- ?*shore-emergency* ?below) else ?normal))
 
+(deffunction ray-at "Clear range (yd) toward a signed turn ?tu: ahead for turns under 15 degrees,
+  else the nearest 30/60/90-degree ray."
+  (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
+  (if (< (abs ?tu) 15.0) then ?ahead else (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)))
+
 (deffunction fmt-yd "Yards as an integer with thousands separators: 3,200."
   (?yd)
   (bind ?n (integer (round ?yd)))
