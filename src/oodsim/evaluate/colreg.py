@@ -181,10 +181,7 @@ def score_rule17(stand_on, give_way, orders, geo: PairGeometry, tr: Tracks, k_on
     slowed = abs(float(tr.speed[give_way][k] - tr.speed[give_way][k_onset]))
     acted = turned >= params["not_acting_turn"] or slowed >= params["not_acting_speed"]
     cpa, tcpa = float(geo.cpa_yd[k]), float(geo.tcpa_s[k])
-    if geo.a != stand_on:  # geometry is symmetric in CPA/TCPA; bearings are taken below
-        rel = float(geo.rel_bearing_ba[k])
-    else:
-        rel = float(geo.rel_bearing_ab[k])
+    rel = float(geo.rel_bearing_ab[k] if geo.a == stand_on else geo.rel_bearing_ba[k])  # give-way seen from her
     inside = cpa < params["cpa_risk"] + TOL_CPA_YD and -TOL_TCPA_S <= tcpa <= params["tcpa_stand_on"] + TOL_TCPA_S
     close = cpa < params["cpa_danger"] + TOL_CPA_YD and tcpa <= params["tcpa_danger"] + TOL_TCPA_S
     what = f"{_describe(o)} at CPA {cpa:,.0f} yd, TCPA {tcpa / 60:.1f} min; {give_way} had turned {turned:.0f}°"

@@ -16,7 +16,7 @@ from .imazu import N_CASES, case_row, parse_cases, plot_grid
 from .report import write_imazu_report, write_mc_report
 from .runner import Job, run_jobs
 
-IMAZU_CAP_HOURS = 1.5  # simulated hours at most per Imazu case (each stops once at the goal)
+IMAZU_CAP_HOURS = 2.0  # simulated hours at most per Imazu case (each stops once at the goal)
 
 
 def register(sub) -> None:

@@ -84,7 +84,7 @@ def case_row(case: int, scenario, result: dict) -> dict:
            "first_change_dir": direction, "first_change_rules": [] if first is None else first.get("rules", []),
            "first_change_check": check, "first_change_ok": ok,
            "arrived": goal.get("t_arrive") is not None, "t_arrive": goal.get("t_arrive"),
-           "goal_final_yd": goal.get("final_yd"), "collisions": s["collisions"], "sim_seconds": s["sim_seconds"],
+           "goal": goal.get("goal"), "goal_final_yd": goal.get("final_yd"), "collisions": s["collisions"], "sim_seconds": s["sim_seconds"],
            "dir": result["dir"]}
     row["pass"] = bool(row["min_distance_yd"] >= MIN_DISTANCE_YD and ok is not False and row["arrived"]
                        and row["collisions"] == 0)
@@ -117,12 +117,17 @@ def plot_grid(rows: list[dict], path: Path) -> Path:
         if row["t_first_change"] is not None:
             j = tr.index_at(row["t_first_change"])
             ax.plot(tr.x[own][j], tr.y[own][j], "k^", ms=4)
+        if row.get("goal"):
+            ax.plot(*row["goal"], "*", color="tab:green", ms=7)
+        pad = 3000.0  # the own ship's neighbourhood; targets run on beyond it
+        ax.set_xlim(min(tr.x[own].min(), -5000.0) - pad, max(tr.x[own].max(), 5000.0) + pad)
+        ax.set_ylim(tr.y[own].min() - pad, tr.y[own].max() + pad)
         mark = "pass" if row["pass"] else "FAIL"
         ax.set_title(f"{row['case']:02d} {mark}  min {row['min_distance_yd']:,.0f} yd", fontsize=8,
                      color="black" if row["pass"] else "red")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.tick_params(labelsize=6)
-    fig.suptitle("Imazu cases: own ship (blue), targets (orange), closest approach (red), first course change (▲)",
+    fig.suptitle("Imazu cases: own ship (blue), targets (orange), closest approach (red), first course change (▲), goal (★)",
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
