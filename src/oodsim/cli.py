@@ -21,6 +21,7 @@ COMMANDS = [
     "evaluate.command",
     "benchmark.command",
     "viewer.command",
+    "workbench.command",
 ]
 
 

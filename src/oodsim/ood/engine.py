@@ -121,6 +121,54 @@ class Launch:
 
 
 @dataclass(frozen=True)
+class RuleInfo:
+    """One rule as `oodsim rules list` shows it."""
+
+    name: str
+    file: str
+    module: str
+    salience: int | None  # evaluated; None if the expression cannot be evaluated now
+    salience_expr: str  # as written, e.g. ?*assess*
+    comment: str  # the defrule's doc string, on one line
+
+
+_DEFRULE_RE = re.compile(r'\(defrule\s+\S+\s*(?:"((?:[^"\\]|\\.)*)")?', re.S)
+_FIRE_RE = re.compile(r"FIRE\s+\d+\s+(\S+?):\s*(.*)")
+
+
+def _salience_expr(text: str) -> str | None:
+    """The expression after `(declare (salience` in a rule's text, parentheses balanced."""
+    m = re.search(r"\(declare\s+\(salience\s+", text)
+    if m is None:
+        return None
+    i, depth = m.end(), 0
+    for j in range(i, len(text)):
+        c = text[j]
+        if c == "(":
+            depth += 1
+        elif c == ")":
+            if depth == 0:
+                return text[i:j].strip()
+            depth -= 1
+        elif c.isspace() and depth == 0:
+            return text[i:j].strip()
+    return None
+
+
+def _clips_text(value) -> str:
+    """A Python value from clipspy as the CLIPS prompt prints it."""
+    if isinstance(value, clips.Symbol):
+        return str(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "(" + " ".join(_clips_text(v) for v in value) + ")"
+    if isinstance(value, clips.facts.Fact):
+        return f"<Fact-{value.index}>"
+    return str(value)
+
+
+@dataclass(frozen=True)
 class RuleProblem:
     """A CLIPS error found while loading a rule file."""
 
@@ -140,11 +188,24 @@ class _Capture(clips.Router):
         super().__init__("oodsim-capture", 35)
         self.errors: list[str] = []
         self.output: list[str] = []
+        self.fire_hook = None  # OODEngine.trace: called with each "FIRE ..." line of (watch rules)
+        self._line = ""
 
     def query(self, name: str) -> bool:
         return name in ("stderr", "stdwrn", "stdout")
 
     def write(self, name: str, message: str):
+        if self.fire_hook is not None and name == "stdout":  # tracing: whole lines, FIRE ones to the hook
+            self._line += message
+            if "\n" not in message:
+                return
+            *lines, self._line = self._line.split("\n")
+            for ln in lines:
+                if ln.startswith("FIRE "):
+                    self.fire_hook(ln)
+                else:
+                    self.output.append(ln + "\n")
+            return
         (self.output if name == "stdout" else self.errors).append(message)
         if len(self.output) > 20000:
             del self.output[:10000]
@@ -720,6 +781,88 @@ class OODEngine:
         self.env.reset()
         for tbl in self._tables:
             tbl.forget()
+
+    # ------------------------------------------------------------------ workbench (issue 8)
+    def rule_table(self) -> list["RuleInfo"]:
+        """Every rule with its file, module, salience (value and expression) and doc string."""
+        out = []
+        for r in self.env.rules():
+            text = str(r)
+            m = _DEFRULE_RE.match(text)
+            comment = " ".join(m.group(1).replace('\\"', '"').split()) if m and m.group(1) is not None else ""
+            expr = _salience_expr(text[m.end():] if m else text)
+            try:
+                value = int(self.env.eval(expr)) if expr else 0
+            except (clips.CLIPSError, TypeError, ValueError):
+                value = None
+            self._cap.errors.clear()
+            out.append(RuleInfo(r.name, self.rule_files.get(r.name, "?"), str(r.module.name), value,
+                                expr or "0", comment))
+        return out
+
+    def trace(self, rules: Iterable[str], on_fire) -> list[str]:
+        """Watch firings of `rules` (names, or "all"): `on_fire(rule, [(fact index, fact text)...])` is
+        called at each firing, before its actions run, with the facts its patterns matched."""
+        wanted = list(rules)
+        known = [n for n, _ in self.rules()]
+        if "all" in wanted:
+            self.env.eval("(watch rules)")  # rules loaded later are watched too
+            names = known
+        else:
+            missing = [r for r in wanted if r not in known]
+            if missing:
+                raise UserError(f"trace: no rule named {missing[0]!r} (see `oodsim rules list`)")
+            names = list(dict.fromkeys(wanted))
+            for r in names:
+                self.env.find_rule(r).watch_firings = True
+        self._cap.fire_hook = lambda line: self._fired(line, on_fire)
+        return names
+
+    def _fired(self, line: str, on_fire) -> None:
+        m = _FIRE_RE.match(line)
+        if m is None:
+            return
+        facts = []
+        for tok in m.group(2).split(","):
+            tok = tok.strip()
+            if tok.startswith("f-") and tok[2:].isdigit():
+                text = self.env.eval(f'(if (fact-existp {tok[2:]}) then (ppfact {tok[2:]} nil) else "")')
+                facts.append((int(tok[2:]), " ".join(str(text).split())))
+        on_fire(m.group(1).split("::")[-1], facts)
+
+    def untrace(self) -> None:
+        """Stop tracing (see `trace`)."""
+        self.env.eval("(unwatch rules)")
+        self._cap.fire_hook = None
+        if self._cap._line:
+            self._cap.output.append(self._cap._line)
+            self._cap._line = ""
+
+    def console_eval(self, expression: str) -> tuple[str, bool]:
+        """Evaluate one expression as the CLIPS prompt does: (what it printed and its value, or
+        CLIPS's error message; True if it worked).  Facts Python owns that it retracted come back
+        next cycle."""
+        self._cap.errors.clear()
+        ok, value = True, None
+        try:
+            value = self.env.eval(expression)
+        except clips.CLIPSError as exc:
+            ok, value = False, exc
+        text = "".join(self._cap.output)
+        self._cap.output[:] = []
+        if not ok:
+            err = "".join(self._cap.errors).strip() or str(value)
+            text += ("\n" if text and not text.endswith("\n") else "") + err
+        elif value is not None:
+            text += _clips_text(value)
+            if isinstance(value, clips.facts.Fact) and not any(
+                    value._fact == g._fact for tbl in self._tables for g in tbl.facts):
+                _release(value)
+        self._cap.errors.clear()
+        for tbl in self._tables:  # a Python-owned fact retracted (or replaced) at the prompt
+            if any(not f.exists for f in tbl.facts):
+                tbl.retract_all()
+        return text.rstrip("\n"), ok
 
 
 def check_rule_files(paths: Iterable[str | Path], world: str = "lake",

@@ -37,6 +37,9 @@ def register(sub) -> None:
     p.add_argument("--rules", action="append", default=[], metavar="FILE.clp",
                    help="extra CLIPS rule file loaded after the built-in rules (repeatable)")
     p.add_argument("--no-builtin-rules", action="store_true", help="start from the fact templates alone")
+    p.add_argument("--trace", action="append", default=[], metavar="RULE|all",
+                   help="log each firing of this rule (or all rules) with the facts it matched into "
+                   "trace.log in the run folder (repeatable)")
     add_dis_arguments(p)
     p.set_defaults(func=run)
 
@@ -100,11 +103,18 @@ def run(args) -> int:
     options = SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz,
                          rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules)
     sim = Simulation(scenario, options)  # every input error surfaces before any output is written
+    tracer = None
+    if args.trace:  # workbench: off (and off the hot path) unless asked for
+        from ..workbench.trace import RuleTrace
+
+        tracer = RuleTrace(sim, args.trace)
     dis = dis_observer(args, scenario)
     if dis is not None:
         sim.observers.append(dis)
     out = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     recorder = RunRecorder(out)
+    if tracer is not None:
+        tracer.open(out / "trace.log")
     sim.observers.append(RecorderObserver(recorder, 1.0 / args.track_hz))
     recorder.event({"t": 0.0, "entity": "", "kind": "start", "scenario": scenario.name, "seed": scenario.seed,
                     "entities": [{"id": e.id, "class": e.cls, "x": e.x, "y": e.y, "heading": e.heading,
@@ -129,6 +139,8 @@ def run(args) -> int:
         summary = sim.summary(complete=complete)
         if dis is not None:
             summary["dis"] = dis.close(sim)
+        if tracer is not None:
+            summary.update(tracer.close())
         summary["out"] = str(out)
         try:
             plot_run(out, f"{scenario.name} (seed {scenario.seed}), {sim.t:.0f} s", scenario.chart, scenario.area)
