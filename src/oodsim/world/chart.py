@@ -20,38 +20,36 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import UserError
+from ..geo import Frame
 from ..units import m_to_yd, yd_to_m
 
-# WGS-84 ellipsoid (NIMA TR8350.2)
-WGS84_A = 6378137.0
-WGS84_E2 = 6.69437999014e-3
 XY_TOLERANCE_YD = 5.0  # allowed disagreement between xy_yd and lon/lat
 KINDS = ("shore", "island", "zone", "beacon")
 
 
-def _radii(lat0_deg):
-    """Meridian radius M and prime-vertical radius N (m) at latitude lat0 (WGS-84)."""
-    s2 = np.sin(np.radians(lat0_deg)) ** 2
-    w = np.sqrt(1.0 - WGS84_E2 * s2)
-    return WGS84_A * (1.0 - WGS84_E2) / w**3, WGS84_A / w
-
-
 def lonlat_to_local(lon, lat, origin):
-    """Local tangent plane: x = N cos(lat0) dlon, y = M dlat (yards; error < 5 m within 10 km)."""
-    lat0, lon0 = origin[0], origin[1]
-    m, n = _radii(lat0)
-    x = m_to_yd(np.radians(np.asarray(lon, float) - lon0) * n * np.cos(np.radians(lat0)))
-    y = m_to_yd(np.radians(np.asarray(lat, float) - lat0) * m)
+    """WGS-84 lon/lat (deg) to local yards (x east, y north) about origin (lat, lon[, alt_m]): the
+    same ENU frame the DIS layer uses (oodsim.geo), so chart and network positions agree."""
+    x, y, _ = _frame(origin).from_geodetic(np.asarray(lat, float), np.asarray(lon, float),
+                                             origin[2] if len(origin) > 2 else 0.0)
     return x, y
 
 
 def local_to_lonlat(x, y, origin):
-    """Inverse of :func:`lonlat_to_local`: yards east/north about origin to (lon, lat) degrees."""
-    lat0, lon0 = origin[0], origin[1]
-    m, n = _radii(lat0)
-    lon = lon0 + np.degrees(yd_to_m(np.asarray(x, float)) / (n * np.cos(np.radians(lat0))))
-    lat = lat0 + np.degrees(yd_to_m(np.asarray(y, float)) / m)
+    """Inverse of :func:`lonlat_to_local`: yards east/north about origin to (lon, lat) degrees, on the
+    surface at the origin's altitude (a few fixed-point steps on the horizontal position)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    frame, alt = _frame(origin), (origin[2] if len(origin) > 2 else 0.0)
+    tx, ty = x, y
+    for _ in range(4):
+        lat, lon, _ = frame.to_geodetic(tx, ty, 0.0)
+        bx, by, _ = frame.from_geodetic(lat, lon, alt)
+        tx, ty = tx + (x - bx), ty + (y - by)
     return lon, lat
+
+
+def _frame(origin) -> Frame:
+    return Frame(origin[0], origin[1], origin[2] if len(origin) > 2 else 0.0)
 
 
 def points_in_polygon(x, y, poly):
