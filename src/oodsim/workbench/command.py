@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 
 from ..errors import UserError
@@ -72,8 +73,14 @@ def check(args) -> int:
 
     probs = check_rule_files(args.files, world=args.world, builtin=not args.no_builtin_rules)
     if probs:
+        templates = None
         for p in probs:
-            print(p)
+            hint = ""
+            if "Syntax Error" in p.message and p.line is not None:
+                if templates is None:
+                    templates = {str(t) for t in _engine(args).eval("(get-deftemplate-list)")}
+                hint = _unknown_template_hint(p.file, p.line, templates)
+            print(f"{p}{hint}")
         print(f"{len(probs)} problem{'s' if len(probs) != 1 else ''} in "
               f"{len({p.file for p in probs})} of {len(args.files)} file{'s' if len(args.files) != 1 else ''}")
         return 2
@@ -85,6 +92,26 @@ def check(args) -> int:
     note = f"; replacing built-in {', '.join(f'{n} ({builtin[n]})' for n in replaced)}" if replaced else ""
     print(f"ok: {len(mine)} rule{'s' if len(mine) != 1 else ''} in {', '.join(args.files)}{note}")
     return 0
+
+
+_LHS_WORDS = {"not", "and", "or", "logical", "exists", "forall", "declare", "test", "object"}
+_PATTERN_RE = re.compile(r"\(\s*([A-Za-z][\w\-]*)\s+\(")
+
+
+def _unknown_template_hint(path: str, line: int, templates: set[str]) -> str:
+    """" (unknown template 'x')" when the defrule at `line` has a pattern (x (slot ...)) of no template."""
+    try:
+        lines = Path(path).read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    start = max((i for i in range(min(line, len(lines))) if "(defrule" in lines[i]), default=None)
+    if start is None:
+        return ""
+    text = "\n".join(lines[start:line + 1])
+    lhs = text.split("=>")[0].split("(defrule", 1)[1]
+    unknown = [m.group(1) for m in _PATTERN_RE.finditer(lhs)
+               if m.group(1) not in templates and m.group(1) not in _LHS_WORDS]
+    return f" (unknown template '{unknown[0]}'?)" if unknown else ""
 
 
 def list_rules(args) -> int:

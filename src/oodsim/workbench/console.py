@@ -146,9 +146,6 @@ class Console:
 
     def resume(self) -> None:
         """Run on in the background, paced at `rate`, until pause or the scenario's end."""
-        if self.running:
-            self.say("already running (pause to stop)")
-            return
         end = self.sim.scenario.duration
         if self.sim.t >= end - 1e-9:
             self.say(f"at the scenario's end (t={end:g} s); use run S or step N to go on")
