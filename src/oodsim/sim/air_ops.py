@@ -65,7 +65,9 @@ class AirOps:
         self.h_alt = self.helo.z.copy()
         self.h_mode = np.array(["fly"] * len(hs), dtype=object)
         self.h_on = np.array([None] * len(hs), dtype=object)
-        self._logged: dict[int, tuple] = {}  # helo index -> last logged (heading, speed, altitude, mode)
+        # helo index -> last logged (heading, speed, altitude, mode): the start values first
+        self._logged = {k: (float(self.h_heading[k]), float(self.h_speed[k]), float(self.h_alt[k]), "fly")
+                        for k in range(len(hs))}
         ac = [s for s in specs if s.cls == "AIR"]
         self.air_ids = [s.id for s in ac]
         self.air = aircraft.AirState.create([s.x for s in ac], [s.y for s in ac], [s.z for s in ac],
@@ -243,8 +245,8 @@ class AirOps:
             self.h_on[k] = o.on
         self.h_mode[k] = mode
         now = (float(self.h_heading[k]), float(self.h_speed[k]), float(self.h_alt[k]), mode)
-        last = self._logged.get(k)
-        moved = last is None or last[3] != mode or abs(units.norm180(now[0] - last[0])) > REPORT[0] \
+        last = self._logged[k]
+        moved = last[3] != mode or abs(units.norm180(now[0] - last[0])) > REPORT[0] \
             or abs(now[1] - last[1]) > REPORT[1] or abs(now[2] - last[2]) > REPORT[2]
         if not moved:
             return
@@ -253,7 +255,7 @@ class AirOps:
         sim.stats.orders += 1
         sim.emit({"t": t, "entity": self.helo_ids[k], "kind": "order", "heading": round(now[0], 1),
                   "speed": round(now[1], 2), "altitude": round(now[2], 1), "mode": mode,
-                  "prev_heading": round(last[0], 1) if last else None, "prev_speed": round(last[1], 2) if last else None,
+                  "prev_heading": round(last[0], 1), "prev_speed": round(last[1], 2),
                   "rules": list(o.rules), "why": o.why})
         if mode == "ride" and before != "ride":
             self.counts["landings"] += 1
