@@ -75,7 +75,7 @@ def monte_carlo(args) -> int:
     jobs = [Job(args.scenario, args.seed + i, hours * 3600.0, str(out / f"run-{i + 1:0{width}d}"),
                 label=f"run-{i + 1:0{width}d}") for i in range(args.runs)]
     start = time.perf_counter()
-    results = run_jobs(jobs, args.processes, desc=f"eval {first.name}", quiet=args.quiet)
+    results, failed = _split(run_jobs(jobs, args.processes, desc=f"eval {first.name}", quiet=args.quiet))
     wall = time.perf_counter() - start
     seps = [r["summary"]["min_separation_yd"] for r in results if r["summary"]["min_separation_yd"] is not None]
     encounters = [e for r in results for e in r["encounters"]]
@@ -92,13 +92,21 @@ def monte_carlo(args) -> int:
         "colreg": tally(encounters),
         "incident_runs": sorted({r["label"] for r in results if r["incidents"] or r["near_misses"]}),
         "orders": sum(r["summary"]["orders"] for r in results),
-        "wall_seconds": round(wall, 1), "processes": args.processes,
+        "failed_runs": failed, "wall_seconds": round(wall, 1), "processes": args.processes,
         "out": str(out), "report": str(out / "report.md"),
     }
     write_mc_report(out, results, totals, _command_line())
     (out / "eval.json").write_text(json.dumps({"totals": totals, "runs": results}, indent=1) + "\n", encoding="utf-8")
     print(json.dumps(totals))
-    return 0
+    return 1 if failed else 0
+
+
+def _split(results):
+    """Finished runs, and the failed ones as {label, seed, error} (reported, exit code 1)."""
+    failed = [{k: r[k] for k in ("label", "seed", "error")} for r in results if "error" in r]
+    for f in failed:
+        print(f"oodsim eval: {f['label']} (seed {f['seed']}) failed: {f['error']}", file=sys.stderr)
+    return [r for r in results if "error" not in r], failed
 
 
 def imazu(args) -> int:
@@ -109,15 +117,18 @@ def imazu(args) -> int:
     jobs = [Job(f"imazu-{c:02d}", scenarios[c].seed, hours * 3600.0, str(out / f"imazu-{c:02d}"),
                 stop_at_goal=True, label=f"imazu-{c:02d}") for c in cases]
     start = time.perf_counter()
-    results = run_jobs(jobs, args.processes, desc="eval imazu", quiet=args.quiet)
+    done, failed = _split(run_jobs(jobs, args.processes, desc="eval imazu", quiet=args.quiet))
     wall = time.perf_counter() - start
-    rows = [case_row(c, scenarios[c], r) for c, r in zip(cases, results)]
-    plot_grid(rows, out / "imazu_grid.png")
+    results = [r for r in done]
+    rows = [case_row(int(r["label"][-2:]), scenarios[int(r["label"][-2:])], r) for r in results]
+    if rows:
+        plot_grid(rows, out / "imazu_grid.png")
     encounters = [e for r in results for e in r["encounters"]]
     totals = {
         "scenario": "imazu", "runs": len(rows), "passed": sum(r["pass"] for r in rows),
-        "failed": [r["case"] for r in rows if not r["pass"]],
-        "min_distance_yd": min(r["min_distance_yd"] for r in rows),
+        "failed": [r["case"] for r in rows if not r["pass"]] + [int(f["label"][-2:]) for f in failed],
+        "failed_runs": failed,
+        "min_distance_yd": min((r["min_distance_yd"] for r in rows), default=None),
         "collisions": sum(r["collisions"] for r in rows),
         "first_change_failures": [r["case"] for r in rows if r["first_change_ok"] is False],
         "not_arrived": [r["case"] for r in rows if not r["arrived"]],
@@ -128,4 +139,4 @@ def imazu(args) -> int:
     write_imazu_report(out, rows, results, totals, _command_line())
     (out / "eval.json").write_text(json.dumps({"totals": totals, "runs": results}, indent=1) + "\n", encoding="utf-8")
     print(json.dumps(totals))
-    return 0
+    return 1 if failed else 0

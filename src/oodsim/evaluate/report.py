@@ -130,6 +130,14 @@ def incidents_section(results, base: Path) -> list[str]:
     return lines + [""]
 
 
+def failed_section(totals: dict) -> list[str]:
+    failed = totals.get("failed_runs") or []
+    if not failed:
+        return []
+    return ["## Runs that failed", "", "| run | seed | error |", "|---|---|---|",
+            *(f"| {f['label']} | {f['seed']} | {f['error']} |" for f in failed), ""]
+
+
 def write_mc_report(out: Path, results, totals: dict, command: str) -> Path:
     """report.md for `oodsim eval SCENARIO`."""
     out = Path(out)
@@ -140,7 +148,7 @@ def write_mc_report(out: Path, results, totals: dict, command: str) -> Path:
              f"| {totals['runs']} | {totals['hours']:g} | {totals['ship_hours']:.2f} | {totals['collisions']} | "
              f"{totals['groundings']} | {totals['near_misses']} | {_fmt(totals['min_separation_yd'])} | "
              f"{totals['encounters']} | {totals['wall_seconds']:.0f} |", ""]
-    lines += incidents_section(results, out)
+    lines += failed_section(totals) + incidents_section(results, out)
     lines += ["## Separation", "", f"![closest approach]({plots[0]})", "", f"![minimum separation]({plots[1]})", ""]
     lines += colreg_section(results, out)
     lines += ["", "## Runs", "", "| run | seed | collisions | groundings | near misses | min separation, yd "
@@ -180,7 +188,7 @@ def write_imazu_report(out: Path, rows, results, totals: dict, command: str) -> 
         lines.append(f"| [{row['case']:02d}]({rel}/) "
                      f"| {tg} | {md} ({row['nearest']}, {row['t_min_distance']:.0f}) | {fc} | "
                      f"{row['first_change_check']} | {ok} | {arr} | {row['collisions']} | {res} |")
-    lines += ["", "![Imazu grid](imazu_grid.png)", ""]
+    lines += ["", "![Imazu grid](imazu_grid.png)", ""] + failed_section(totals)
     lines += colreg_section(results, out)
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")

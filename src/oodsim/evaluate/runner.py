@@ -132,7 +132,7 @@ def run_jobs(jobs: list[Job], processes: int = 2, desc: str = "eval", quiet: boo
     try:
         if processes <= 1 or len(jobs) == 1:
             for i, job in enumerate(jobs):
-                results[i] = run_job(job, progress=bar.update)
+                results[i] = safe_run_job(job, progress=bar.update)
             return results
         ctx = mp.get_context("fork" if os.name == "posix" else "spawn")
         queue = ctx.Queue()
@@ -148,9 +148,18 @@ def run_jobs(jobs: list[Job], processes: int = 2, desc: str = "eval", quiet: boo
         bar.close()
 
 
+def safe_run_job(job: Job, progress=None) -> dict:
+    """run_job, but a run that fails becomes a record with `error` (the other runs go on)."""
+    try:
+        return run_job(job, progress)
+    except Exception as exc:  # noqa: BLE001 - one bad run must not lose the others
+        return {"label": job.label, "dir": job.out, "seed": job.seed, "scenario": job.scenario,
+                "error": f"{type(exc).__name__}: {exc}"}
+
+
 def _indexed(item):
     i, job = item
-    return i, run_job(job)
+    return i, safe_run_job(job)
 
 
 def _drain(queue, bar) -> None:
