@@ -33,18 +33,21 @@ def test_eval_lake_two_runs_writes_runs_report_and_json(oodsim_cmd, tmp_path):
 
 
 def test_eval_imazu_two_cases_table_rows(oodsim_cmd, tmp_path):
-    out = tmp_path / "im"
-    p = run_eval(oodsim_cmd, "imazu", "--cases", "1,2", "--out", str(out), "--quiet")
+    out = tmp_path / "im"  # a 21-min cap: past both closest approaches, short of the goals
+    p = run_eval(oodsim_cmd, "imazu", "--cases", "1,2", "--hours", "0.35", "--out", str(out), "--quiet")
     assert p.returncode == 0, p.stderr
     res = json.loads(p.stdout.strip().splitlines()[-1])
     rows = {r["case"]: r for r in res["cases"]}
     assert sorted(rows) == [1, 2]
-    head_on = rows[1]
-    assert [t["situation"] for t in head_on["targets"]] == ["head-on"]
-    assert head_on["first_change_dir"] == "starboard" and head_on["first_change_ok"] is True
-    assert head_on["min_distance_yd"] >= 1000 and head_on["arrived"] and head_on["collisions"] == 0
-    assert head_on["pass"] is True
-    assert rows[2]["targets"][0]["situation"] in ("crossing-starboard", "crossing-port", "overtaking")
+    for case, situation in ((1, "head-on"), (2, "crossing-starboard")):
+        row = rows[case]
+        assert [t["situation"] for t in row["targets"]] == [situation]
+        assert row["first_change_check"] == "starboard"
+        assert row["first_change_dir"] == "starboard" and row["first_change_ok"] is True
+        assert row["first_change_deg"] >= 30 and row["first_change_rules"][0].startswith("colreg-")
+        assert row["min_distance_yd"] >= 1000 and row["collisions"] == 0
+        assert row["sim_seconds"] == pytest.approx(0.35 * 3600) and row["arrived"] is False and not row["pass"]
+    assert res["failed"] == [1, 2] and res["colreg"]["rule14"]["pass"] == 1
     assert (out / "imazu_grid.png").is_file()
     report = (out / "report.md").read_text(encoding="utf-8")
     assert "| [01](imazu-01/)" in report and "| [02](imazu-02/)" in report
