@@ -149,7 +149,17 @@ def test_a_channel_beacon_across_the_island_is_not_taken(eng):
 
 
 def test_a_shore_turn_under_way_is_not_reversed(eng):
-    # turning right (ordered 030 from 000) with the shore near: a zone proposal to the left waits
-    o = eng.decide(0.0, one(heading=0.0, ordered=30.0), shore=shore(ahead=1000.0),
+    # a shore rule turns her right (port side blocked) ...
+    first = eng.decide(0.0, one(heading=0.0), shore=shore(ahead=1000.0, port=300.0))
+    assert first[0].heading == 30.0
+    # ... and while that turn is under way a zone proposal to the left is not taken
+    o = eng.decide(1.0, one(heading=5.0, ordered=30.0), shore=shore(ahead=1000.0),
                    zones=zone("I", rel=-120.0))
     assert o == []
+
+
+def test_a_turn_toward_the_shore_from_another_rule_is_overridden(eng):
+    # turning left (ordered 300 from 000, e.g. resuming a course) with the shore near and open to
+    # starboard: the shore rules do turn her to starboard -- only their own turns are not reversed
+    o = eng.decide(0.0, one(heading=0.0, ordered=300.0), shore=shore(ahead=1000.0, port=300.0))
+    assert o and o[0].rules[-1] == "shore-near-steer-open-side" and o[0].heading == 30.0

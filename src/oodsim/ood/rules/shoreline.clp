@@ -40,11 +40,18 @@
   (assert (shore-near (own ?o) (range (min ?p30 ?s30)) (limit (gnct ?td)) (how flank)
                       (rule shore-flank-near-flag))))
 
-(deffunction not-reversing "TRUE unless the ship is already turning the other way from turn ?tu:
-  near the shore a turn under way is not reversed (no flip-flop between two shore turns)."
-  (?heading ?ordered ?tu)
+(deffunction not-reversing "TRUE unless ?o is already in a shore turn (her ordered heading came
+  from a shore rule, see shore-turn) the other way from turn ?tu: no flip-flop between shore turns."
+  (?o ?heading ?ordered ?tu)
   (bind ?dir (turn-dir ?heading ?ordered))
-  (or (= ?dir 0) (= ?dir (sign ?tu))))
+  (or (= ?dir 0) (= ?dir (sign ?tu))
+      (not (any-factp ((?f shore-turn))
+                      (and (eq ?f:own ?o) (< (abs (angle-diff ?f:heading ?ordered)) 1.0))))))
+
+(deffunction remember-shore-turn "Note the heading a shore rule asked ?o to steer (one fact per ship)."
+  (?o ?heading)
+  (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f))
+  (assert (shore-turn (own ?o) (heading ?heading))))
 
 (defrule shore-near-steer-proposal
   "Shore near and the zone's turn leads to open water (the ray nearest its heading clear beyond
@@ -56,7 +63,7 @@
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh))
-           (test (not-reversing ?h ?oh ?tu))
+           (test (not-reversing ?o ?h ?oh ?tu))
            (test (if (eq ?tr yes)
                   then (>= (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
                   else (and (>= (abs ?tu) ?*shore-min-turn*)
@@ -77,7 +84,7 @@
            (shore (own ?o) (clear-port-90 ?p90) (clear-port-60 ?p60) (clear-port-30 ?p30)
                   (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh)))
-  (test (not-reversing ?h ?oh (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim))))
+  (test (not-reversing ?o ?h ?oh (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim))))
   =>
   (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim)))
   (bind ?target (norm360 (+ ?h ?tu)))
@@ -86,3 +93,12 @@
                   (why (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s"
                                (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu))
                                (if (> ?tu 0.0) then "starboard" else "port") (fmt-deg ?target))))))
+
+(defrule shore-remember-turn
+  "An order given by a shore rule: remember its heading (not logical: it outlives the shore facts),
+   so that a later shore turn does not reverse it while it is under way."
+  (declare (salience (- ?*select* 10)))
+  (order (ship ?o) (heading ?h&:(>= ?h 0.0)) (rules $? ?last))
+  (test (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side)))
+  =>
+  (remember-shore-turn ?o ?h))

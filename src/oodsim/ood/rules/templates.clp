@@ -167,6 +167,10 @@
   (slot how (type SYMBOL) (allowed-symbols ahead bow flank))
   (slot rule (type SYMBOL)))                  ; the rule that raised it
 
+(deftemplate shore-turn "The heading a shore rule last asked a ship to steer (memory)."
+  (slot own (type SYMBOL))
+  (slot heading (type FLOAT)))                ; deg true
+
 (deftemplate course-blocked "An encounter's avoiding course points at shore inside get-no-closer-than (logical)."
   (slot own (type SYMBOL))
   (slot other (type SYMBOL))
