@@ -98,7 +98,6 @@ class Simulation:
             obs.on_event(self, record)
 
     # -- user commands (scenario [[command]] entries, the viewer, the console) -----------------
-    COMMAND_ORDERS = {"land": "HELO", "hover": "HELO", "launch": "HELO", "fire": "CG"}
 
     def command(self, entity: str, order: str, on: str | None = None, target: str | None = None) -> dict:
         """Queue a user command for the next decision cycle; it reaches CLIPS as a `command` fact.
