@@ -31,6 +31,10 @@ def register(sub) -> None:
     p.add_argument("--baseline-seconds", type=float, default=2.0,
                    help="simulated seconds of the baseline slice (0 = skip)")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--processes", type=int, default=1,
+                   help="split the fleet over P processes sharing one DIS exercise on loopback, each "
+                   "paced in real time (reports whether they kept up)")
+    p.add_argument("--dis-port", type=int, default=0, help="with --processes: UDP port (0 = a free one)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -57,6 +61,16 @@ def run(args) -> int:
     for name in ("duration", "physics_hz", "decision_hz"):
         if not getattr(args, name) > 0:
             raise UserError(f"--{name.replace('_', '-')}: expected a number > 0")
+    if args.processes < 1:
+        raise UserError(f"--processes: {args.processes} is not allowed; expected at least 1")
+    if args.processes > 1:
+        from .multiprocess import run_split
+
+        result = run_split(args.ships, args.processes, args.duration, args.physics_hz, args.decision_hz,
+                           args.seed, args.dis_port)
+        result["peak_rss_mb"] = round(peak_rss_mb(), 1)
+        print(json.dumps(result))
+        return 0
     scenario = traffic_scenario(args.ships, seed=args.seed, duration=args.duration)
     sim = Simulation(scenario, SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz))
     bar = None

@@ -1,0 +1,65 @@
+"""A fleet split over several processes that share one DIS exercise on loopback.
+
+Each worker owns every P-th ship of the same traffic, publishes them as Entity State PDUs and sees the
+others' ships as DIS contacts; all are paced against the wall clock (real time), so the question is
+whether each keeps up.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import random
+import time
+
+
+def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, decision_hz: float,
+            seed: int, port: int, out) -> None:
+    from ..dis.link import DisLink
+    from ..dis.observer import DisObserver
+    from ..geo import Frame
+    from ..sim.simulation import SimOptions, Simulation
+    from ..world.scenario import OPEN_WATER_ORIGIN
+    from .command import peak_rss_mb
+    from .traffic import traffic_scenario
+
+    scenario = traffic_scenario(ships, seed=seed, duration=duration)
+    scenario.entities = scenario.entities[k::parts]
+    sim = Simulation(scenario, SimOptions(physics_hz=physics_hz, decision_hz=decision_hz))
+    link = DisLink(Frame(*OPEN_WATER_ORIGIN), port=port, application=2000 + k,
+                   timeouts={c: 30.0 for c in ("CG", "CV", "AOR")})
+    sim.observers.append(DisObserver(link))
+    start = time.perf_counter()
+    sim.run(duration, realtime_rate=1.0)
+    wall = time.perf_counter() - start
+    remote = len(sim.remote) if sim.remote is not None else 0
+    link.close(sim.t)
+    out.put({"worker": k, "ships": len(scenario.entities), "sim_seconds": sim.t, "wall_seconds": wall,
+             "decisions": len(scenario.entities) * sim.stats.decision_cycles, "remote_seen": remote,
+             "collisions": sim.stats.collisions, "peak_rss_mb": round(peak_rss_mb(), 1),
+             "dis": link.summary()})
+
+
+def run_split(ships: int, parts: int, duration: float, physics_hz: float, decision_hz: float, seed: int,
+              port: int = 0) -> dict:
+    """Run the split fleet; the JSON fields of `oodsim bench` plus per-worker details."""
+    port = port or random.randint(41000, 60000)
+    ctx = mp.get_context("spawn")
+    out = ctx.Queue()
+    procs = [ctx.Process(target=_worker, args=(k, parts, ships, duration, physics_hz, decision_hz, seed, port, out))
+             for k in range(parts)]
+    for p in procs:
+        p.start()
+    results = [out.get(timeout=max(600.0, 20 * duration)) for _ in procs]
+    for p in procs:
+        p.join()
+    results.sort(key=lambda r: r["worker"])
+    wall = max(r["wall_seconds"] for r in results)
+    decisions = sum(r["decisions"] for r in results)
+    return {
+        "ships": ships, "processes": parts, "sim_seconds": duration, "wall_seconds": round(wall, 3),
+        "realtime_factor": round(duration / wall, 3), "kept_up": wall <= duration * 1.05,
+        "physics_hz": physics_hz, "decision_hz": decision_hz,
+        "ship_decisions_per_s": round(decisions / wall, 1),
+        "baseline_ship_decisions_per_s": None, "speedup_vs_baseline": None,
+        "collisions": sum(r["collisions"] for r in results), "workers": results,
+    }
