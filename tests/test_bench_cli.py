@@ -1,0 +1,35 @@
+"""`oodsim bench`: the JSON contract, the baseline slice, and the DIS-split fleet seeing itself whole."""
+
+import json
+import subprocess
+
+import pytest
+
+
+def bench(cmd, *args):
+    res = subprocess.run([*cmd, "bench", "--quiet", *args], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def test_bench_reports_throughput_and_the_baseline(oodsim_cmd):
+    out = bench(oodsim_cmd, "--ships", "30", "--duration", "5", "--baseline-seconds", "1")
+    for key in ("ships", "sim_seconds", "wall_seconds", "realtime_factor", "physics_hz", "decision_hz",
+                "ship_decisions_per_s", "baseline_ship_decisions_per_s", "speedup_vs_baseline", "peak_rss_mb"):
+        assert out[key] is not None, key
+    assert out["ships"] == 30 and out["sim_seconds"] == 5.0 and out["physics_hz"] >= 30
+    assert out["ship_decisions_per_s"] * out["wall_seconds"] == pytest.approx(30 * 50, rel=1e-2)  # 10 Hz x 5 s
+    assert out["baseline_ship_decisions_per_s"] > 0
+
+
+def test_split_fleet_sees_the_other_half_over_dis(oodsim_cmd):
+    out = bench(oodsim_cmd, "--ships", "40", "--duration", "4", "--processes", "2")
+    assert out["processes"] == 2 and len(out["workers"]) == 2
+    for w in out["workers"]:
+        assert w["ships"] == 20
+        assert w["remote_seen"] == 20  # every ship of the other process, heard as Entity State PDUs
+
+
+def test_bad_ship_count_exits_2(oodsim_cmd):
+    res = subprocess.run([*oodsim_cmd, "bench", "--ships", "0"], capture_output=True, text=True)
+    assert res.returncode == 2 and "--ships" in res.stderr and "Traceback" not in res.stderr
