@@ -127,7 +127,7 @@ def run_jobs(jobs: list[Job], processes: int = 2, desc: str = "eval", quiet: boo
     from tqdm import tqdm
 
     bar = tqdm(total=int(sum(j.duration for j in jobs)), unit="sim s", desc=desc, file=sys.stderr,
-               disable=quiet, mininterval=0.5, leave=False)
+               disable=quiet, mininterval=0.5 if sys.stderr.isatty() else 30.0, leave=False)
     results: list = [None] * len(jobs)
     try:
         if processes <= 1 or len(jobs) == 1:
