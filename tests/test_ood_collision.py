@@ -157,3 +157,19 @@ def test_stand_on_gives_the_give_way_vessel_time_to_act():
     assert eng.decide(30.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 1.0}) == []  # still waiting
     late = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
     assert [o.ship for o in late] == ["A"] and "colreg-stand-on-act-starboard" in late[0].rules
+
+
+def test_a_contact_past_its_cpa_no_longer_steers_and_equal_threats_do_not_flip_flop():
+    eng = OODEngine("open")
+    s = ships(["A", "B", "C"], [0, 3000, -3000], [0, 3000, 3000], [0, 270, 90], [15, 15, 15],
+              ood=[True, False, False])
+    c = contacts(s)
+    first = eng.decide(0.0, s, c)
+    assert [o.ship for o in first] == ["A"]
+    s["ordered_heading"][0] = first[0].heading
+    # next cycles: the same picture gives no new order (ties between B and C broken the same way)
+    assert eng.decide(0.1, s, c) == [] and eng.decide(0.2, s, c) == []
+    # B and C now past their CPAs (opening) but not yet clear: no avoiding intent keeps steering
+    past = {**c, "tcpa": -np.abs(c["tcpa"])}
+    eng.decide(0.3, s, past)
+    assert not [f for f in eng.facts("intent") if "colreg-avoid-steer" in f]

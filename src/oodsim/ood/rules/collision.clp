@@ -14,6 +14,10 @@
   (if (< ?spd (- ?bs 0.05)) then (bind ?w (str-cat ?w ", slow to " (fmt-kt ?spd) " kt")))
   ?w)
 
+(deffunction threat-rank "Rank of an avoiding intent: CPA (yd), ties broken by TCPA (s)."
+  (?cpa ?tcpa)
+  (+ ?cpa (* 0.001 ?tcpa)))
+
 (deffunction not-acting "TRUE if the other ship has changed course by less than not-acting-turn
   and speed by less than not-acting-speed since the encounter began."
   (?h0 ?s0 ?h ?s)
@@ -276,24 +280,25 @@
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
                       (course ?crs) (base-speed ?bs) (intent ?in) (rules $?r))
            (course-blocked (own ?o) (other ?c))
-           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc&:(>= ?tc 0.0))))
   =>
   (bind ?spd (* ?*slow-factor* ?bs))
-  (assert (intent (own ?o) (level ?*collision*) (rank ?cpa) (heading -1.0) (speed ?spd)
+  (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading -1.0) (speed ?spd)
                   (rules (add-rule ?r colreg-avoid-slow-instead))
                   (why (str-cat (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs "")
                                 "; course " (fmt-deg ?crs) " leads into shoal water, slow to "
                                 (fmt-kt ?spd) " kt instead")))))
 
 (defrule colreg-avoid-steer
-  "Steer the avoiding course and speed; among several threats the smallest CPA ranks first."
+  "Steer the avoiding course and speed while the contact is still closing (TCPA >= 0); among
+   several threats the smallest CPA ranks first, then the sooner one (no flip-flop on a tie)."
   (declare (salience ?*collision*))
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
                       (course ?crs) (speed ?spd) (base-speed ?bs) (intent ?in) (aim ?aim) (rules $?r))
            (not (course-blocked (own ?o) (other ?c)))
-           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc&:(>= ?tc 0.0))))
   =>
-  (assert (intent (own ?o) (level ?*collision*) (rank ?cpa) (heading ?crs) (speed ?spd)
+  (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading ?crs) (speed ?spd)
                   (rules (add-rule ?r colreg-avoid-steer))
                   (why (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs ?aim)))))
 
