@@ -7,7 +7,8 @@ vessels being overtaken. Where Sawada puts every target on one common point at o
 targets would also hit each other, we stagger the points where each target meets own ship's track by
 CROSSING_CHOICES_YD (own ship meets them one after another); where that is not enough (nearly parallel
 targets) a target's speed is changed (10-20 kt).  The script checks that no two targets come within
-TARGET_GAP_YD of each other if nobody manoeuvres.  Own ship: OOD-driven CG with a goal beyond
+TARGET_GAP_YD of each other if nobody manoeuvres, and that each starts MIN_START_RANGE_YD or more from
+own ship.  Own ship: OOD-driven CG with a goal beyond
 the common point; targets: `fixed` (hold course and speed).
 """
 
@@ -60,6 +61,7 @@ def scenario(case: int, headings: list[float]) -> str:
     return "\n".join(lines) + "\n"
 
 
+MIN_START_RANGE_YD = 3000.0  # every target starts at least this far from own ship
 TARGET_GAP_YD = 600.0  # targets holding course never come closer than this (no hull contact: L <= 364 yd)
 SPEED_CHOICES_KTS = [TARGET_KTS, 12.0, 18.0, 10.0, 20.0]  # crossing/meeting target speeds tried, first is preferred
 
@@ -69,7 +71,9 @@ def layout(headings):
     speed_sets = itertools.product(*[[OVERTAKEN_KTS] if h == 0 else SPEED_CHOICES_KTS for h in headings])
     for speeds in speed_sets:
         for combo in itertools.permutations(CROSSING_CHOICES_YD, len(headings)):
-            if combo[0] == 0.0 and closest_targets(headings, (combo, speeds)) >= TARGET_GAP_YD:
+            plan = (combo, speeds)
+            if (combo[0] == 0.0 and closest_targets(headings, plan) >= TARGET_GAP_YD
+                    and nearest_start(headings, plan) >= MIN_START_RANGE_YD):
                 return combo, speeds
     raise SystemExit(f"no crossing points keep targets {headings} apart")
 
@@ -87,6 +91,12 @@ def targets(headings, plan=None):
         d = units.kts_to_yds(v) * t_meet
         out.append((hdg, v, -ex * d, meet_y - ny * d))
     return out
+
+
+def nearest_start(headings, plan):
+    """Smallest start range (yd) from own ship to a target."""
+    own_y = -units.kts_to_yds(OWN_KTS) * TCPA_S
+    return min(float(np.hypot(x, y - own_y)) for _, _, x, y in targets(headings, plan))
 
 
 def closest_targets(headings, plan, seconds=2 * TCPA_S):
