@@ -109,6 +109,25 @@ def test_page_lists_ships_draws_the_chart_and_explains_orders(lake):
     assert lake.errors == []
 
 
+def test_selected_ship_shows_its_clips_facts_and_the_agenda(lake):
+    """Selecting a ship fills the decision panel with its current facts (CLIPS text) and the agenda, refreshed."""
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    expect(page.locator("#inspect")).to_be_hidden()
+    lake.row("CG-52").click()
+    facts = page.locator("#decision-panel #facts")
+    expect(facts.locator(".fact").first).to_contain_text("(ship (id CG-52)", timeout=10_000)
+    expect(facts).to_contain_text("(contact (own CG-52)")
+    expect(page.locator("#decision-panel #agenda")).not_to_be_empty()
+    t0 = page.locator("#inspect-t").text_content()
+    expect(page.locator("#inspect-t")).not_to_have_text(t0, timeout=5_000)  # refreshed as time goes on
+    lake.row("CV-63").click()
+    expect(facts.locator(".fact").first).to_contain_text("(ship (id CV-63)", timeout=10_000)
+    expect(facts).not_to_contain_text("(ship (id CG-52)")
+    assert lake.errors == []
+    assert page.locator("#message.error").count() == 0
+
+
 def test_chart_click_selects_an_entity_and_wheel_and_drag_move_the_view(lake):
     page = lake.page
     expect(lake.row("CV-63")).to_be_visible(timeout=10_000)
@@ -244,6 +263,8 @@ def test_replay_slider_moves_time_and_rebuilds_the_event_feed(browser, tmp_path)
         expect(page.locator("#slider")).to_be_visible(timeout=10_000)
         expect(page.locator("#entities tr[data-id='CV-63']")).to_be_visible()
         expect(page.get_by_role("button", name="Land on carrier", exact=True)).to_be_disabled()
+        page.locator("#entities tr[data-id='CV-63']").click()
+        expect(page.locator("#decision-panel #facts")).to_contain_text("not available in the replay view")
         page.locator("#slider").evaluate("(el) => { el.value = 100; el.dispatchEvent(new Event('change')); }")
         expect(page.locator("#clock")).to_have_text("00:01:40", timeout=5_000)
         n_late = page.locator("#events li").count()

@@ -52,7 +52,7 @@ def lake_server():
 @pytest.mark.parametrize("text", [
     '{"cmd": "land"}', '{"cmd": "hover", "entity": "HELO-1", "on": "CG-52"}', '{"cmd": "launch"}',
     '{"cmd": "fire", "target": "AIR-1"}', '{"cmd": "pause"}', '{"cmd": "pause", "paused": false}',
-    '{"cmd": "rate", "rate": 16}', '{"cmd": "seek", "t": 12.5}'])
+    '{"cmd": "rate", "rate": 16}', '{"cmd": "seek", "t": 12.5}', '{"cmd": "inspect", "entity": "CG-52"}'])
 def test_protocol_accepts_the_listed_commands(text):
     cmd = protocol.parse(text)
     assert cmd["cmd"] in protocol.SCHEMA and set(cmd) <= {"cmd", *protocol.SCHEMA[cmd["cmd"]]}
@@ -66,7 +66,9 @@ def test_protocol_accepts_the_listed_commands(text):
     ('{"cmd": "rate"}', "required"), ('{"cmd": "rate", "rate": 1000}', "expected 0.1 to 64"),
     ('{"cmd": "rate", "rate": true}', "number"), ('{"cmd": "rate", "rate": NaN}', "number"),
     ('{"cmd": "pause", "paused": "yes"}', "true or false"), ('{"cmd": "seek", "t": -1}', ">= 0"),
-    ('{"cmd": "pause", "pad": "' + "x" * 2000 + '"}', "longer than"), (b"\x00\x01", "binary")])
+    ('{"cmd": "pause", "pad": "' + "x" * 2000 + '"}', "longer than"), (b"\x00\x01", "binary"),
+    ('{"cmd": "inspect"}', "required"), ('{"cmd": "inspect", "entity": "(facts)"}', "entity id"),
+    ('{"cmd": "inspect", "entity": ["CG-52"]}', "entity id"), ('{"cmd": "inspect", "entity": "CG-52", "expr": "(agenda)"}', "unknown field")])
 def test_protocol_refuses_malformed_commands(text, words):
     with pytest.raises(UserError, match=words.replace("(", r"\(")):
         protocol.parse(text)
@@ -113,6 +115,66 @@ def test_websocket_refuses_malformed_and_unknown_commands(lake_server):
         assert "no helicopter" in recv_json(ws, "error")["error"]
         t0 = recv_json(ws, "frame")["t"]
         assert recv_json(ws, "frame", pred=lambda m: m["t"] > t0 + 1.0)["error"] is None
+
+
+def test_inspect_returns_the_ships_facts_and_the_agenda(lake_server):
+    """{"cmd": "inspect"} of a lake ship: its ship and contact facts as CLIPS text, the agenda; bad ones refused."""
+    src, srv = lake_server
+    with connect(ws_url(srv)) as ws:
+        recv_json(ws, "world")
+        recv_json(ws, "frame", pred=lambda m: m["t"] > 1.0)  # a decision cycle or more has run
+        ws.send(json.dumps({"cmd": "inspect", "entity": "CG-52"}))
+        ack = recv_json(ws, "ack")
+        assert ack["cmd"] == "inspect" and ack["entity"] == "CG-52" and ack["t"] > 0
+        facts = ack["facts"]
+        assert any(f.startswith("(ship (id CG-52)") for f in facts)
+        assert any(f.startswith("(contact (own CG-52) (other CV-63)") for f in facts)
+        assert not any(f.startswith("(ship (id CV-63)") for f in facts)  # only facts naming CG-52
+        assert 1 <= ack["subject"] <= len(facts) == len(ack["indices"])
+        assert all("(own CG-52)" not in f for f in facts[ack["subject"]:])  # the rest name it as other
+        assert isinstance(ack["agenda"], list) and ack["more_facts"] == 0
+        for bad, words in (('{"cmd": "inspect"}', "required"), ('{"cmd": "inspect", "entity": "(agenda)"}', "entity id"),
+                           ('{"cmd": "inspect", "entity": "CG-52", "expr": "(facts)"}', "unknown field")):
+            ws.send(bad)
+            assert words in recv_json(ws, "error")["error"]
+        ws.send(json.dumps({"cmd": "inspect", "entity": "NOPE-1"}))
+        err = recv_json(ws, "error")
+        assert err["cmd"] == "inspect" and "unknown entity 'NOPE-1'" in err["error"]
+        t0 = recv_json(ws, "frame")["t"]
+        assert recv_json(ws, "frame", pred=lambda m: m["t"] > t0 + 0.5)["error"] is None
+
+
+def test_inspect_shows_pending_activations_and_is_cheap_when_repeated():
+    """The agenda parsed from CLIPS (activations naming the ship's facts flagged); repeats within 0.25 s share one read."""
+    from oodsim.viewer.inspection import Inspector
+
+    sim = Simulation(load_scenario("lake"))
+    for _ in range(20):
+        sim.step()
+    sim.engine.env.build("(defrule viewer-test-pending (ship (id CG-52)) (test (> ?*now* 1.0e9)) => )")
+    sim.engine.env.build("(defrule viewer-test-pending2 (ship (id ?i)) => )")  # activated, not run
+    ins = Inspector(sim)
+    a = ins.inspect("CG-52")
+    rules = {x["rule"]: x for x in a["agenda"]}
+    assert "viewer-test-pending2" in rules and "viewer-test-pending" not in rules
+    assert any(x["mentions"] for x in a["agenda"]) and not all(x["mentions"] for x in a["agenda"])
+    assert ins.inspect("CG-52") is a  # same sim time: the same answer
+    sim.step()
+    assert ins.inspect("CG-52") is a  # within MIN_INTERVAL_S of wall time: still shared
+
+
+def test_inspect_is_not_available_in_replay_or_dis_mode(tmp_path):
+    from oodsim.cli import main
+
+    out = tmp_path / "run"
+    assert main(["run", "lake", "--duration", "10", "--out", str(out), "--quiet"]) == 0
+    src = ReplaySource(out).start()
+    try:
+        assert "inspect" not in src.hub.world["controls"]
+        with pytest.raises(UserError, match="inspect: not available"):
+            src.submit({"cmd": "inspect", "entity": "CG-52"}).result(2)
+    finally:
+        src.stop()
 
 
 def test_frames_arrive_at_ten_hertz_or_more(lake_server):
@@ -257,6 +319,41 @@ def test_dis_view_shows_entities_heard_on_the_exercise():
 def test_serve_bad_input_is_one_line_and_exit_2(argv, words):
     p = subprocess.run([sys.executable, "-m", "oodsim.cli", *argv], capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and words in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_serve_with_a_broken_rule_file_exits_2_naming_file_and_line(tmp_path):
+    bad = tmp_path / "broken.clp"
+    bad.write_text('(defrule fine (ship (id ?i)) => )\n\n(defrule broken\n  (ship (idd ?x))\n  =>)\n')
+    p = subprocess.run([sys.executable, "-m", "oodsim.cli", "serve", "lake", "--rules", str(bad), "--port", "0"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert f"{bad}, line 4:" in p.stderr and "idd" in p.stderr and "oodsim serve:" not in p.stderr
+
+
+def test_serve_passes_rules_to_the_live_simulation_as_run_does(tmp_path):
+    """--rules and --no-builtin-rules reach SimOptions; replay/DIS-only views refuse them."""
+    from oodsim.cli import build_parser
+    from oodsim.viewer.command import build_source
+
+    mine = tmp_path / "mine.clp"
+    mine.write_text('(defrule viewer-user-rule "test" (ship (id ?i)) => )\n')
+    args = build_parser().parse_args(["serve", "lake", "--rules", str(mine), "--no-builtin-rules", "--port", "0"])
+    src = build_source(args)
+    try:
+        rules = dict(src.sim.engine.rules())
+        assert rules.get("viewer-user-rule") == str(mine)
+        assert not any(f.endswith("collision.clp") for f in rules.values())  # no built-ins
+        assert src.sim.opt.rule_files == (str(mine),) and src.sim.opt.builtin_rules is False
+    finally:
+        src.close()
+    args = build_parser().parse_args(["serve", "lake", "--rules", str(mine)])
+    src = build_source(args)
+    try:
+        assert "viewer-user-rule" in dict(src.sim.engine.rules()) and "colreg-avoid-steer" in dict(src.sim.engine.rules())
+    finally:
+        src.close()
+    with pytest.raises(UserError, match="need a live SCENARIO"):
+        build_source(build_parser().parse_args(["serve", "--dis", "--rules", str(mine)]))
 
 
 def test_port_in_use_is_a_user_error():

@@ -13,7 +13,8 @@ def register(sub) -> None:
     p = sub.add_parser(
         "serve", help="watch a scenario, a finished run or a DIS exercise in the browser",
         description="Serve the browser view on http://HOST:PORT/. With SCENARIO the simulation runs in real "
-        "time x --rate and the page can order the helicopter, fire the missile, pause and change the rate. "
+        "time x --rate (with --rules files, as `oodsim run`) and the page can order the helicopter, fire the "
+        "missile, pause, change the rate and show the selected ship's CLIPS facts and agenda. "
         "--replay plays a finished run folder with a time slider; --dis alone shows the entities heard on "
         "a DIS exercise (with SCENARIO, the live run joins the exercise).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -31,6 +32,10 @@ def register(sub) -> None:
     p.add_argument("--frame-hz", type=float, default=20.0, help="state frames per second to the browser")
     p.add_argument("--decision-hz", type=float, default=10.0, help="OOD decision cycles per simulated second")
     p.add_argument("--physics-hz", type=float, default=10.0, help="physics steps per simulated second")
+    p.add_argument("--rules", action="append", default=[], metavar="FILE.clp",
+                   help="with SCENARIO: extra CLIPS rule file loaded after the built-in rules (repeatable)")
+    p.add_argument("--no-builtin-rules", action="store_true",
+                   help="with SCENARIO: start from the fact templates alone (plus --rules files)")
     p.add_argument("--chart", default=None, help="with --dis alone: draw this chart (built-in name or .geojson) "
                    "and use its geodetic origin (default: the open-water origin, no chart)")
     from ..sim.command import add_dis_arguments
@@ -57,6 +62,8 @@ def build_source(args):
         raise UserError(f"--port: {args.port} is outside 0-65535")
     if args.duration is not None:
         _positive("--duration", args.duration)
+    if (args.rules or args.no_builtin_rules) and (args.replay is not None or args.scenario is None):
+        raise UserError("--rules and --no-builtin-rules need a live SCENARIO (not --replay or --dis alone)")
     if args.replay is not None:
         if args.dis:
             raise UserError("--replay and --dis: choose one")
@@ -75,7 +82,9 @@ def build_source(args):
     from ..world.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, seed=args.seed, duration=args.duration)
-    sim = Simulation(scenario, SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz))
+    options = SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz,
+                         rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules)
+    sim = Simulation(scenario, options)  # a broken rule file is a UserError here, before anything listens
     dis = dis_observer(args, scenario)
     return LiveSource(sim, rate=args.rate, duration=scenario.duration, frame_hz=args.frame_hz,
                       extra_observers=[dis] if dis is not None else [])

@@ -26,8 +26,9 @@ SCHEMA = {
     "pause": {"paused": "bool"},  # set, or toggle when absent
     "rate": {"rate": "rate"},  # simulated seconds per wall second
     "seek": {"t": "time"},  # replay only: jump to time t (the slider)
+    "inspect": {"entity": "id"},  # live only: the entity's current CLIPS facts and the agenda (read only)
 }
-REQUIRED = {"rate": ("rate",), "seek": ("t",)}
+REQUIRED = {"rate": ("rate",), "seek": ("t",), "inspect": ("entity",)}
 
 
 def parse(text) -> dict:

@@ -175,7 +175,7 @@ class LiveSource(Source):
     """A Simulation stepped in real time x rate; browser commands go through `Simulation.command`."""
 
     mode = "live"
-    controls = ("pause", "rate", "land", "hover", "launch", "fire")
+    controls = ("pause", "rate", "land", "hover", "launch", "fire", "inspect")
 
     def __init__(self, sim, hub: Hub | None = None, rate: float = 1.0, duration: float | None = None,
                  frame_hz: float = FRAME_HZ, extra_observers=()):
@@ -186,6 +186,7 @@ class LiveSource(Source):
         self.trails = frames.Trails()
         self._owed = 0.0
         self._extra = list(extra_observers)
+        self._inspector = None  # made on the first inspect
         sim.observers.append(_ViewerObserver(self.hub, self.status))
         sim.observers.extend(self._extra)
 
@@ -260,9 +261,21 @@ class LiveSource(Source):
             shooter = cmd.get("entity") or self._first("CG", "cruiser", name)
             target = cmd.get("target") or self.nearest_hostile(shooter)
             rec = self.sim.command(shooter, "fire", target=target)
+        elif name == "inspect":
+            return self.inspect(cmd["entity"])
         else:
             return super().apply(cmd)
         return {"command": {k: v for k, v in rec.items() if v is not None}}
+
+    def inspect(self, ident: str) -> dict:
+        """The entity's current facts and the engine's agenda (in this thread, between steps)."""
+        from .inspection import Inspector
+
+        if ident not in {r["id"] for r in self._rows()}:
+            raise UserError(f"inspect: unknown entity {ident!r}")
+        if self._inspector is None:
+            self._inspector = Inspector(self.sim)
+        return self._inspector.inspect(ident)
 
     def close(self) -> None:
         for obs in self._extra:

@@ -10,7 +10,9 @@ const state = {
   world: null, frame: null, trails: {}, events: [], selected: null,
   view: { cx: 0, cy: 0, scale: 0.05 }, fitted: false, show3d: false, view3d: null,
   ws: null, sliding: false, lastError: null,
+  inspect: { entity: null, data: null, error: null, sentAt: 0 }, // the selected entity's facts and agenda
 };
+const INSPECT_MS = 700; // ask for the selected entity's facts about 1.4 times a second (never per frame)
 window.oodsim = state; // for tests and the console: read-only use, please
 
 const $ = (sel) => document.querySelector(sel);
@@ -26,6 +28,8 @@ function connect() {
     try { msg = JSON.parse(ev.data); } catch { return; }
     if (msg.type === "world") onWorld(msg);
     else if (msg.type === "frame") onFrame(msg);
+    else if (msg.type === "ack" && msg.cmd === "inspect") onInspect(msg, null);
+    else if (msg.type === "error" && msg.cmd === "inspect") onInspect(null, msg.error);
     else if (msg.type === "ack") showMessage(ackText(msg), "ok");
     else if (msg.type === "error") { state.lastError = msg.error; showMessage(msg.error, "error"); }
   };
@@ -75,6 +79,8 @@ function onWorld(w) {
     $("#slider-end").textContent = fmtTime(w.replay.t1);
   }
   if (state.view3d) state.view3d.setWorld(w);
+  state.inspect.sentAt = 0;
+  renderInspect();
   legend();
   resize();
 }
@@ -186,8 +192,70 @@ function renderDecisions() {
   if (box.dataset.html !== html) { box.innerHTML = html; box.dataset.html = html; box.dataset.empty = ""; }
 }
 
+// ------------------------------------------------------------------ facts and agenda (live only)
+const canInspect = () => !!(state.world && (state.world.controls || []).includes("inspect"));
+
+function requestInspect(force = false) {
+  const id = state.selected, now = Date.now();
+  if (!id || !canInspect() || !state.ws || state.ws.readyState !== WebSocket.OPEN) return;
+  // one request in flight at a time (a lost answer is retried after 3 s)
+  if (!force && state.inspect.sentAt && now - state.inspect.sentAt < 3000) return;
+  state.inspect.sentAt = now;
+  send({ cmd: "inspect", entity: id });
+}
+
+function onInspect(msg, error) {
+  state.inspect.sentAt = 0;
+  if (msg && msg.entity !== state.selected) return; // an answer for a ship no longer selected
+  state.inspect.entity = state.selected;
+  state.inspect.data = msg;
+  state.inspect.error = error;
+  renderInspect();
+}
+
+function factHtml(text, other) {
+  const m = /^\(([^\s()]+)/.exec(text);
+  const body = m ? `(<span class="tpl">${esc(m[1])}</span>${esc(text.slice(m[0].length))}` : esc(text);
+  return `<div class="fact${other ? " other" : ""}">${body}</div>`;
+}
+
+let lastInspectHtml = null;
+function renderInspect() {
+  const box = $("#inspect"), id = state.selected;
+  box.hidden = !id || !state.world;
+  if (box.hidden) return;
+  let facts, agenda = "", t = "";
+  const d = state.inspect.entity === id ? state.inspect.data : null;
+  if (!canInspect()) {
+    facts = `<p class="hint">Facts and agenda come from a live simulation's engine: not available in the ${esc(state.world.mode)} view.</p>`;
+  } else if (state.inspect.entity === id && state.inspect.error) {
+    facts = `<p class="hint">${esc(state.inspect.error)}</p>`;
+  } else if (!d) {
+    facts = `<p class="hint">asking the engine…</p>`;
+  } else {
+    t = `at ${fmtTime(d.t)}`;
+    facts = d.facts.length ? d.facts.map((f, i) => factHtml(f, i >= d.subject)).join("") : `<p class="hint">No facts mention ${esc(id)}.</p>`;
+    if (d.more_facts) facts += `<p class="hint">… and ${d.more_facts} more</p>`;
+    agenda = d.agenda.length ? d.agenda.map((a) => `<div class="activation${a.mentions ? " mentions" : ""}">${a.salience} ${esc(a.rule)}: ${esc(a.facts)}</div>`).join("")
+      : `<p class="hint">Empty: every activation fired in the last decision cycle.</p>`;
+    if (d.more_agenda) agenda += `<p class="hint">… and ${d.more_agenda} more</p>`;
+  }
+  $("#inspect-t").textContent = t;
+  const html = facts + "<!-- agenda -->" + agenda;
+  if (lastInspectHtml !== html) {
+    lastInspectHtml = html;
+    $("#facts").innerHTML = facts;
+    $("#agenda").innerHTML = agenda || (canInspect() ? "" : '<p class="hint">–</p>');
+  }
+}
+
+setInterval(() => requestInspect(), INSPECT_MS);
+
 function select(id) {
+  const changed = id !== state.selected;
   state.selected = id;
+  if (changed) { state.inspect = { entity: null, data: null, error: null, sentAt: 0 }; requestInspect(true); }
+  renderInspect();
   renderEntities();
   renderDecisions();
   if (!state.show3d) draw();
