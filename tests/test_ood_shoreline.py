@@ -163,3 +163,10 @@ def test_a_turn_toward_the_shore_from_another_rule_is_overridden(eng):
     # starboard: the shore rules do turn her to starboard -- only their own turns are not reversed
     o = eng.decide(0.0, one(heading=0.0, ordered=300.0), shore=shore(ahead=1000.0, port=300.0))
     assert o and o[0].rules[-1] == "shore-near-steer-open-side" and o[0].heading == 30.0
+
+
+def test_close_to_the_shore_the_open_side_beats_the_zone_proposal(eng):
+    # shore 0.3 x limit ahead, port open far, starboard open: the zone says a big left turn
+    o = eng.decide(0.0, one(heading=0.0), shore=shore(ahead=0.3 * LIMIT, port=BIG, stbd=BIG),
+                   zones=zone("V", d=220.0, f=290.0))
+    assert o[0].rules[-1] == "shore-near-steer-open-side"

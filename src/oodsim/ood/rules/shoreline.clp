@@ -1,5 +1,7 @@
 ;;; shoreline.clp -- grounding avoidance (lake world): ?*shore* and ?*shore-open*, raised to
-;;; ?*shore-emergency* (above COLREG) when the shore is inside shore-emergency-factor * the limit.
+;;; ?*shore-emergency* (above COLREG) when the shore is inside shore-emergency-factor * the limit;
+;;; there the open-side turn (emergency - 10) outranks a zone proposal (emergency - 20): close to the
+;;; shore, turn where the water is open, not where the zone's centre or beacon lies.
 ;;;
 ;;; The seed's method: the shore along the dead-reckoning line (ahead-range), or the nearest shore
 ;;; point forward of the beam, closer than a "get no closer than" distance -> turn.  Here that
@@ -71,7 +73,7 @@
                                 (* ?*shore-clear-factor* ?lim))))))
   =>
   (bind ?hd (steer-or-keep ?h ?oh ?ph))
-  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 0)) (heading ?hd)
+  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (rules ?fr ?pr shore-near-steer-proposal)
                   (why (format nil "shore %s yd %s (limit %s yd); %s → steer %s"
                                (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph))))))

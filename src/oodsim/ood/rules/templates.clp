@@ -259,12 +259,17 @@
    then (if (>= ?s30 ?need) then 30.0 else (if (>= ?s60 ?need) then 60.0 else 90.0))
    else (if (>= ?p30 ?need) then -30.0 else (if (>= ?p60 ?need) then -60.0 else -90.0))))
 
-(deffunction ray-toward "Clear range (yd) of the 30/60/90-degree ray nearest a signed turn ?tu."
+(deffunction ray-toward "Clear range (yd) toward a signed turn ?tu from the 30/60/90-degree rays on
+  that side: the ray itself at 30/60/90, the shorter of the two rays either side in between."
   (?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
   (bind ?a (abs ?tu))
-  (if (> ?tu 0.0)
-   then (if (<= ?a 45.0) then ?s30 else (if (<= ?a 75.0) then ?s60 else ?s90))
-   else (if (<= ?a 45.0) then ?p30 else (if (<= ?a 75.0) then ?p60 else ?p90))))
+  (bind ?r30 (if (> ?tu 0.0) then ?s30 else ?p30))
+  (bind ?r60 (if (> ?tu 0.0) then ?s60 else ?p60))
+  (bind ?r90 (if (> ?tu 0.0) then ?s90 else ?p90))
+  (if (<= ?a 30.0) then ?r30
+   else (if (< ?a 60.0) then (min ?r30 ?r60)
+   else (if (<= ?a 60.0) then ?r60
+   else (if (< ?a 90.0) then (min ?r60 ?r90) else ?r90)))))
 
 (deffunction shore-level "Intent level of a shore turn: ?*shore-emergency* (minus ?below) when the
   shore is inside shore-emergency-factor * the limit, else ?normal."
