@@ -1,5 +1,6 @@
 """The engine wrapper: loading, errors naming file and line, user overrides, params, orders out."""
 
+from pathlib import Path
 import re
 
 import numpy as np
@@ -78,20 +79,7 @@ def test_params_reach_the_rules():
 
 
 def test_user_file_overrides_a_builtin_rule_by_name(tmp_path):
-    p = write(tmp_path, '''
-(defrule colreg-meeting-detect
-  "Meeting: this user turns 60 to starboard."
-  (declare (salience ?*assess*))
-  (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(near-ahead ?rb ?*meet-sector*))
-           (target-angle ?ta&:(near-ahead ?ta ?*meet-sector*)))
-  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
-  =>
-  (assert (encounter (own ?o) (other ?c) (situation meeting) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course (norm360 (+ ?oh 60)))
-                     (alter 60.0) (intent "user turn") (aim "") (rules colreg-meeting-detect))))
-''')
+    p = Path(__file__).parent / "data" / "meeting_60.clp"
     eng = OODEngine("open", extra_rule_files=[p])
     assert sum(1 for n, _ in eng.rules() if n == "colreg-meeting-detect") == 1
     assert dict(eng.rules())["colreg-meeting-detect"] == str(p)

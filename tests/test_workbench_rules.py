@@ -1,5 +1,6 @@
 """`oodsim rules check` and `oodsim rules list`; a user rule replaces a built-in of the same name."""
 
+from pathlib import Path
 import json
 import subprocess
 
@@ -16,20 +17,7 @@ GOOD = '''; a user file
   =>
   (assert (order (ship ?o) (heading (norm360 (+ ?tb 30))) (rule user-cruiser-steer-carrier))))
 '''
-MEETING_60 = '''
-(defrule colreg-meeting-detect
-  "Meeting: this user turns 60 to starboard."
-  (declare (salience ?*assess*))
-  (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(near-ahead ?rb ?*meet-sector*))
-           (target-angle ?ta&:(near-ahead ?ta ?*meet-sector*)))
-  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
-  =>
-  (assert (encounter (own ?o) (other ?c) (situation meeting) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course (norm360 (+ ?oh 60)))
-                     (alter 60.0) (intent "user turn") (aim "") (rules colreg-meeting-detect))))
-'''
+MEETING_60 = (Path(__file__).parent / "data" / "meeting_60.clp").read_text()
 
 
 def clp(tmp_path, text, name="user.clp"):
