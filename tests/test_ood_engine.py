@@ -1,7 +1,7 @@
 """The engine wrapper: loading, errors naming file and line, user overrides, params, orders out."""
 
-from pathlib import Path
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest

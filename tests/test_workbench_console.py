@@ -1,7 +1,7 @@
 """`oodsim console`: a CLIPS prompt on a running scenario, driven through a pipe."""
 
-from pathlib import Path
 import re
+from pathlib import Path
 import subprocess
 
 from oodsim.workbench.console import split_expressions
