@@ -280,7 +280,7 @@
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
                       (course ?crs) (base-speed ?bs) (intent ?in) (rules $?r))
            (course-blocked (own ?o) (other ?c))
-           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc&:(>= ?tc 0.0))))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
   =>
   (bind ?spd (* ?*slow-factor* ?bs))
   (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading -1.0) (speed ?spd)
@@ -290,13 +290,13 @@
                                 (fmt-kt ?spd) " kt instead")))))
 
 (defrule colreg-avoid-steer
-  "Steer the avoiding course and speed while the contact is still closing (TCPA >= 0); among
-   several threats the smallest CPA ranks first, then the sooner one (no flip-flop on a tie)."
+  "Steer the avoiding course and speed; among several threats the smallest CPA ranks first, then
+   the sooner one (no flip-flop between two threats on a tie)."
   (declare (salience ?*collision*))
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
                       (course ?crs) (speed ?spd) (base-speed ?bs) (intent ?in) (aim ?aim) (rules $?r))
            (not (course-blocked (own ?o) (other ?c)))
-           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc&:(>= ?tc 0.0))))
+           (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
   =>
   (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading ?crs) (speed ?spd)
                   (rules (add-rule ?r colreg-avoid-steer))
