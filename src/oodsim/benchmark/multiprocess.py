@@ -12,8 +12,22 @@ import random
 import time
 
 
+class _RemoteCount:
+    """Observer: the most remote entities heard at once (the other processes' ships)."""
+
+    def __init__(self):
+        self.most = 0
+
+    def on_step(self, sim) -> None:
+        if sim.remote is not None:
+            self.most = max(self.most, len(sim.remote))
+
+    def on_event(self, sim, record) -> None:
+        pass
+
+
 def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, decision_hz: float,
-            seed: int, port: int, out) -> None:
+            seed: int, port: int, out, ready) -> None:
     from ..dis.link import DisLink
     from ..dis.observer import DisObserver
     from ..geo import Frame
@@ -28,13 +42,15 @@ def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, 
     link = DisLink(Frame(*OPEN_WATER_ORIGIN), port=port, application=2000 + k,
                    timeouts={c: 30.0 for c in ("CG", "CV", "AOR")})
     sim.observers.append(DisObserver(link))
+    heard = _RemoteCount()
+    sim.observers.append(heard)
+    ready.wait()  # every worker has built its fleet: start the exercise together
     start = time.perf_counter()
     sim.run(duration, realtime_rate=1.0)
     wall = time.perf_counter() - start
-    remote = len(sim.remote) if sim.remote is not None else 0
     link.close(sim.t)
     out.put({"worker": k, "ships": len(scenario.entities), "sim_seconds": sim.t, "wall_seconds": wall,
-             "decisions": len(scenario.entities) * sim.stats.decision_cycles, "remote_seen": remote,
+             "decisions": len(scenario.entities) * sim.stats.decision_cycles, "remote_seen": heard.most,
              "collisions": sim.stats.collisions, "peak_rss_mb": round(peak_rss_mb(), 1),
              "dis": link.summary()})
 
@@ -45,7 +61,9 @@ def run_split(ships: int, parts: int, duration: float, physics_hz: float, decisi
     port = port or random.randint(41000, 60000)
     ctx = mp.get_context("spawn")
     out = ctx.Queue()
-    procs = [ctx.Process(target=_worker, args=(k, parts, ships, duration, physics_hz, decision_hz, seed, port, out))
+    ready = ctx.Barrier(parts)
+    procs = [ctx.Process(target=_worker, args=(k, parts, ships, duration, physics_hz, decision_hz, seed, port, out,
+                                               ready))
              for k in range(parts)]
     for p in procs:
         p.start()
