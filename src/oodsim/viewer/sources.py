@@ -7,6 +7,7 @@ against the wall clock and never blocks on a client.
 
 from __future__ import annotations
 
+import abc
 import concurrent.futures
 import csv
 import math
@@ -28,7 +29,7 @@ STEP_BUDGET_S = 0.04  # wall time the loop may spend stepping before it publishe
 TRAILS_EVERY_S = 1.0  # wall seconds between frames that carry the full trails
 
 
-class Source:
+class Source(abc.ABC):
     """Base: pacing loop, pause/rate, command inbox, frame publishing."""
 
     mode = "base"
@@ -147,14 +148,17 @@ class Source:
     sim_time = 0.0
     finished = False
 
+    @abc.abstractmethod
     def advance(self, sim_seconds: float, deadline: float) -> None:
-        raise NotImplementedError
+        """Move the picture on by `sim_seconds`, giving up at the wall-clock `deadline`."""
 
+    @abc.abstractmethod
     def frame(self, trails: bool = False) -> dict:
-        raise NotImplementedError
+        """The current state frame (entities, events, contacts) as a JSON-ready dict."""
 
+    @abc.abstractmethod
     def world(self) -> dict:
-        raise NotImplementedError
+        """The static picture: chart or box, entity classes."""
 
 
 class _ViewerObserver:
