@@ -84,6 +84,7 @@ class Simulation:
         self._touching: set = set()
         self._aground = np.zeros(len(self.fleet), dtype=bool)
         self.last_contacts = None
+        self._picture = None  # (step k, surface_picture() result) cache
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
         self._pending: list[dict] = []  # user commands waiting for the next decision cycle
         self._scripted = sorted(scenario.commands, key=lambda c: c.t)
@@ -122,7 +123,14 @@ class Simulation:
 
     # -- one decision cycle ------------------------------------------------------------------
     def surface_picture(self):
-        """Local ships followed by remote surface ships: ids, x, y, heading, speed, length, beam arrays."""
+        """Local ships followed by remote surface ships: ids, x, y, heading, speed, length, beam arrays
+        (built once per step: sensing, orders, separation and collision checks share it)."""
+        if self._picture is not None and self._picture[0] == self.k:
+            return self._picture[1]
+        self._picture = (self.k, self._build_picture())
+        return self._picture[1]
+
+    def _build_picture(self):
         f, s = self.fleet, self.fleet.state
         pic = {"ids": f.ids, "x": s.x, "y": s.y, "heading": s.heading, "speed": f.speed_kts,
                "length": f.length, "beam": f.beam}
