@@ -19,6 +19,9 @@ import clips
 import numpy as np
 
 from ..errors import UserError
+from .facts import (BIG, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, SHORE_RAY_REL_BEARINGS,  # noqa: F401
+                    THREAT, ZONE, Frame, Layout, changed_cells, contact_frame, keyed_frame, ship_frame,
+                    shore_frame, zone_frame)
 from .params import clips_global, merge_params, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
@@ -62,16 +65,6 @@ def world_rule_files(world: str, avoidance: str | None = None, air: bool = False
     if air:
         files = files[:-1] + AIR_RULE_FILES + files[-1:]  # transit stays last
     return files
-BIG = 1.0e9  # yd: "none" for ranges (no shore ahead, no intercept); NaN/inf are written as +-BIG
-SHORE_RAY_REL_BEARINGS = (-90.0, -60.0, -30.0, 30.0, 60.0, 90.0)  # columns of shore["clear"]
-_SHORE_RAY_SLOTS = ("clear-port-90", "clear-port-60", "clear-port-30",
-                    "clear-stbd-30", "clear-stbd-60", "clear-stbd-90")
-# numeric slots of the air fact tables, in the order of the arrays Python passes (dict keys with _)
-HELO_NUM = ("x", "y", "z", "heading", "speed", "ordered-heading", "ordered-speed", "ordered-altitude")
-DECK_NUM = ("bearing", "range", "fwd", "stbd", "z", "ship-heading", "ship-speed", "heading-error",
-            "astern-bearing", "astern-range", "intercept-heading", "intercept-speed")
-MISSILE_NUM = ("heading", "pitch", "speed", "target-bearing", "target-elevation", "target-range",
-               "bearing-rate", "elevation-rate", "closing", "los-off", "time")
 _ID_RE = re.compile(r'^[^\s()"&|<~;?$]+$')
 _PROBLEM_RE = re.compile(r"\[([A-Z]+[0-9]+)\]\s+(.*?), Line (\d+):\s+(.*?)(?:\n\s*\n|\Z)", re.S)
 _HEADING_EPS = 0.05  # deg: an order within this of the ordered heading does not change it
@@ -227,20 +220,17 @@ def _problems(text: str, shown: dict[str, str]) -> list[RuleProblem]:
 class _FactTable:
     """The facts of one deftemplate, one per key, rewritten in place slot by slot (deadband)."""
 
-    def __init__(self, eng: "OODEngine", template: str, key_slots: tuple[str, ...],
-                 num_slots: tuple[str, ...], sym_slots: tuple[str, ...], angle_slots: set[str]):
+    def __init__(self, eng: "OODEngine", layout: Layout):
         self.cenv = eng._cenv if eng._fast else None
         self.val = eng._val if eng._fast else None
-        self.tpl = eng.env.find_template(template)
-        self.key_slots = key_slots
-        self.num_slots = num_slots
-        self.sym_slots = sym_slots
-        self.num_b = [s.encode() for s in num_slots]
-        self.sym_b = [s.encode() for s in sym_slots]
-        self.tol = np.array([eng.resolution.get(s, 0.0) for s in num_slots], dtype=float)
-        self.ang = np.array([s in angle_slots for s in num_slots], dtype=bool)
-        self.ang_names = set(angle_slots)
-        self.any_ang = bool(self.ang.any())
+        self.layout = layout
+        self.tpl = eng.env.find_template(layout.template)
+        self.key_slots, self.num_slots, self.sym_slots = layout.key_slots, layout.num_slots, layout.sym_slots
+        self.num_b = [s.encode() for s in self.num_slots]
+        self.sym_b = [s.encode() for s in self.sym_slots]
+        self.tol = np.array([eng.resolution.get(s, 0.0) for s in self.num_slots], dtype=float)
+        self.ang = np.array([s in layout.angle_slots for s in self.num_slots], dtype=bool)
+        self.ang_names = set(layout.angle_slots)
         # One FactModifier per template: CLIPS 6.4's FMSetFact miscounts memory when one modifier
         # switches between templates with different slot counts (clipspy shares one per env).
         self.mod = _lib.CreateFactModifier(eng._cenv, _ffi.NULL) if eng._fast else None
@@ -252,7 +242,7 @@ class _FactTable:
         self.keys: list[tuple] = []
         self.facts: list = []
         self.last = np.zeros((0, len(self.num_slots)))
-        self.last_sym = np.empty((0, len(self.sym_slots)), dtype=object)
+        self.last_sym: list = []
 
     def dispose(self):
         """Free the fact modifier (before the environment goes)."""
@@ -273,38 +263,40 @@ class _FactTable:
             _release(f)
         self.clear()
 
-    def sync(self, sig, keys_fn, num: np.ndarray, sym: np.ndarray) -> int:
-        """Make the facts equal `num`/`sym` (rows in key order); returns the facts written."""
-        if sig != self.sig:
-            self._rekey(keys_fn(), num, sym)
-            self.sig = sig
-        d = num - self.last
-        if self.any_ang:
-            d[:, self.ang] = (d[:, self.ang] + 180.0) % 360.0 - 180.0
-        ch = np.abs(d) > self.tol
-        if self.sym_slots:
-            chs = sym != self.last_sym
-            rows = np.flatnonzero(ch.any(axis=1) | chs.any(axis=1))
-        else:
-            chs = None
-            rows = np.flatnonzero(ch.any(axis=1))
-        if rows.size == 0:
+    def sync(self, frame: Frame | None) -> int:
+        """Make the facts equal `frame` (None or empty: no facts); returns the facts written."""
+        if frame is None or len(frame) == 0:
+            if self.facts:
+                self.retract_all()
             return 0
-        changed: dict[int, list] = {r: [] for r in rows.tolist()}
-        for r, c in zip(*np.nonzero(ch)):
-            changed[int(r)].append(int(c))
+        num, sym = frame.num, frame.sym
+        if frame.sig != self.sig:
+            keys = list(frame.keys())
+            for k in keys:
+                for v in k:
+                    if not _ID_RE.match(v):
+                        raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
+            self._rekey(keys, num, sym)
+            self.sig = frame.sig
+        cells = changed_cells(num, self.last, self.tol, self.ang)
+        changed: dict[int, list] = {}
+        if cells.shape[0]:
+            k = num.shape[1]
+            for cell in cells.tolist():
+                changed.setdefault(cell // k, []).append(cell % k)
         schanged: dict[int, list] = {}
-        if chs is not None:
-            for r, c in zip(*np.nonzero(chs)):
-                schanged.setdefault(int(r), []).append(int(c))
-        vals = num[rows].tolist()
-        for (r, cols), row in zip(changed.items(), vals):
-            self._modify(self.facts[r], [(self.num_b[c], row[c]) for c in cols],
-                         [(self.sym_b[c], sym[r, c]) for c in schanged.get(r, ())])
-        self.last[ch] = num[ch]
-        if chs is not None:
-            self.last_sym[chs] = sym[chs]
-        return int(rows.size)
+        if sym != self.last_sym:
+            for r, (new, old) in enumerate(zip(sym, self.last_sym)):
+                if new != old:
+                    schanged[r] = [c for c, (a, b) in enumerate(zip(new, old)) if a != b]
+            self.last_sym = list(sym)
+        if not changed and not schanged:
+            return 0
+        rows = sorted(set(changed) | set(schanged))
+        for r in rows:
+            self._modify(self.facts[r], [(self.num_b[c], float(num[r, c])) for c in changed.get(r, ())],
+                         [(self.sym_b[c], sym[r][c]) for c in schanged.get(r, ())])
+        return len(rows)
 
     def _modify(self, fact, nums: list[tuple[bytes, float]], syms: list[tuple[bytes, str]]):
         if self.mod is None:
@@ -323,7 +315,7 @@ class _FactTable:
         if lib.FMModify(mod) == _ffi.NULL:
             raise RuntimeError(f"CLIPS could not modify {fact}")
 
-    def _rekey(self, keys: list[tuple], num: np.ndarray, sym: np.ndarray):
+    def _rekey(self, keys: list[tuple], num: np.ndarray, sym: list):
         old = {k: i for i, k in enumerate(self.keys)}
         if len(set(keys)) != len(keys):
             raise ValueError(f"{self.tpl.name}: duplicate keys in one cycle")
@@ -333,7 +325,7 @@ class _FactTable:
                 if self.facts[i].exists:
                     self.facts[i].retract()
                 _release(self.facts[i])
-        facts, last, last_sym = [], num.copy(), sym.copy()
+        facts, last, last_sym = [], num.copy(), list(sym)
         for j, k in enumerate(keys):
             i = old.get(k, -1)
             if i >= 0:
@@ -343,32 +335,9 @@ class _FactTable:
             else:
                 slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, k)}
                 slots.update({s: float(v) for s, v in zip(self.num_slots, num[j].tolist())})
-                slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, sym[j].tolist())})
+                slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, sym[j])})
                 facts.append(self.tpl.assert_fact(**slots))
         self.keys, self.facts, self.last, self.last_sym = list(keys), facts, last, last_sym
-
-
-def _col(d: Mapping, key: str, n: int, default=None, dtype=float) -> np.ndarray:
-    """Column `key` of a dict of arrays as a length-n array (scalars broadcast)."""
-    if key in d and d[key] is not None:
-        a = np.asarray(d[key], dtype=dtype)
-        if a.ndim == 0:
-            a = np.full(n, a.item(), dtype=dtype)
-        if a.shape[0] != n:
-            raise ValueError(f"{key}: expected {n} values, got {a.shape[0]}")
-        return a
-    if default is None:
-        raise KeyError(f"missing array {key!r}")
-    if isinstance(default, np.ndarray):
-        return default
-    return np.full(n, default, dtype=dtype)
-
-
-def _clean(a: np.ndarray) -> np.ndarray:
-    """NaN and +-inf as +-BIG (CLIPS compares them badly)."""
-    if np.isfinite(a).all():
-        return a
-    return np.nan_to_num(a, nan=BIG, posinf=BIG, neginf=-BIG)
 
 
 class OODEngine:
@@ -412,30 +381,15 @@ class OODEngine:
         self._now = self.env.find_global("now")
         self._order_tpl = self.env.find_template("order")
         self._cmd_tpl = self.env.find_template("command")
-        self._ships = _FactTable(self, "ship", ("id",), (
-            "x", "y", "heading", "speed", "ordered-heading", "ordered-speed", "max-speed", "length",
-            "tactical-diameter", "goal-x", "goal-y", "goal-bearing", "goal-range"), ("class", "has-goal"),
-            {"heading", "ordered-heading", "goal-bearing"})
-        self._contacts = _FactTable(self, "contact", ("own", "other"), (
-            "range", "true-bearing", "rel-bearing", "target-angle", "cpa", "tcpa", "intercept-range",
-            "other-heading", "other-speed"), ("other-class",),
-            {"true-bearing", "rel-bearing", "target-angle", "other-heading"})
-        self._shore = _FactTable(self, "shore", ("own",), (
-            "ahead-range", "fwd-range", "fwd-rel-bearing") + _SHORE_RAY_SLOTS + ("nearest-range",), (),
-            {"fwd-rel-bearing"})
-        self._zones = _FactTable(self, "zone", ("own",), (
-            "center-rel-bearing", "beacon-d-true-bearing", "beacon-f-true-bearing"), ("name",),
-            {"center-rel-bearing", "beacon-d-true-bearing", "beacon-f-true-bearing"})
-        self._box = _FactTable(self, "box", ("own",), ("heading", "ordered-heading"), ("kind", "cell"),
-                               {"heading", "ordered-heading"})
-        self._helos = _FactTable(self, "helo", ("id",), HELO_NUM, ("mode", "riding"),
-                                 {"heading", "ordered-heading"})
-        self._decks = _FactTable(self, "deck", ("helo", "ship"), DECK_NUM, ("class", "over"),
-                                 {"bearing", "ship-heading", "astern-bearing", "intercept-heading"})
-        self._missiles = _FactTable(self, "missile", ("id",), MISSILE_NUM, ("target", "phase"),
-                                    {"heading", "target-bearing"})
-        self._threats = _FactTable(self, "threat", ("own", "other"), ("range", "bearing", "elevation"), ("class",),
-                                   {"bearing"})
+        self._ships = _FactTable(self, SHIP)
+        self._contacts = _FactTable(self, CONTACT)
+        self._shore = _FactTable(self, SHORE)
+        self._zones = _FactTable(self, ZONE)
+        self._box = _FactTable(self, BOX)
+        self._helos = _FactTable(self, HELO)
+        self._decks = _FactTable(self, DECK)
+        self._missiles = _FactTable(self, MISSILE)
+        self._threats = _FactTable(self, THREAT)
         self._air_tables = (self._box, self._helos, self._decks, self._missiles, self._threats)
         self._tables = (self._ships, self._contacts, self._shore, self._zones) + self._air_tables
         self._air_tpls = [self.env.find_template(n) for n in ("air-order", "launch", "notice")]
@@ -443,6 +397,8 @@ class OODEngine:
         self.launches: list[Launch] = []
         self.notices: list[dict] = []
         self._ood = None
+        self._ood_sig = None
+        self._air_facts = False
         self.cycles = 0
         self.rule_firings = 0  # cumulative
         self.last_firings = 0
@@ -496,166 +452,49 @@ class OODEngine:
         self._load(Path(path), str(path))
 
     # ------------------------------------------------------------------ writing facts
-    def _ship_arrays(self, ships: Mapping) -> tuple[list[str], np.ndarray, np.ndarray]:
-        ids = [str(i) for i in ships["id"]]
-        n = len(ids)
-        x, y = _col(ships, "x", n), _col(ships, "y", n)
-        hdg = np.mod(_col(ships, "heading", n), 360.0)
-        spd = _col(ships, "speed", n)
-        has_goal = _col(ships, "has_goal", n, False, bool)
-        gx, gy = _col(ships, "goal_x", n, 0.0), _col(ships, "goal_y", n, 0.0)
-        if "goal_bearing" in ships and ships["goal_bearing"] is not None:
-            gb, gr = _col(ships, "goal_bearing", n), _col(ships, "goal_range", n)
-        else:  # plain geometry, done here once rather than in CLIPS
-            dx, dy = gx - x, gy - y
-            gb, gr = np.degrees(np.arctan2(dx, dy)), np.hypot(dx, dy)
-        gb = np.where(has_goal, np.mod(gb, 360.0), 0.0)
-        gr = np.where(has_goal, gr, BIG)
-        num = np.column_stack((
-            x, y, hdg, spd,
-            np.mod(_col(ships, "ordered_heading", n, hdg), 360.0),
-            _col(ships, "ordered_speed", n, spd),
-            _col(ships, "max_speed", n, 30.0), _col(ships, "length", n, 180.0),
-            _col(ships, "tactical_diameter", n, 1000.0), gx, gy, gb, gr))
-        cls = ships.get("cls", ships.get("class"))
-        cls = np.full(n, "OTHER", dtype=object) if cls is None else np.asarray(cls, dtype=object)
-        if cls.ndim == 0:
-            cls = np.full(n, cls.item(), dtype=object)
-        sym = np.empty((n, 2), dtype=object)
-        sym[:, 0] = [str(c) for c in cls]
-        sym[:, 1] = np.where(has_goal, "yes", "no")
-        return ids, _clean(num.astype(float)), sym
-
-    def _sync(self, ships, contacts, shore, zones) -> tuple[list[str], np.ndarray]:
-        ids, snum, ssym = self._ship_arrays(ships)
-        n = len(ids)
-        idt = tuple(ids)
-        if idt != self._ships.sig:
-            for i in ids:
-                if not _ID_RE.match(i):
-                    raise UserError(f"entity id {i!r}: must be one word without spaces, quotes or ()&|<~;?$")
-        written = self._ships.sync(idt, lambda: [(i,) for i in ids], snum, ssym)
-        ood = _col(ships, "ood", n, True, bool)
-        self._ood = None if ood.all() else {i for i, k in zip(ids, ood) if k}
-        if self._ood is not None:  # only OOD-driven ships look: no contacts/shore/zone for others
-            contacts = self._subset(contacts, ood[np.asarray(contacts["own"], dtype=np.int64)]) \
-                if contacts is not None and len(contacts.get("own", ())) else contacts
-            shore = None if shore is None else {**shore, "valid": _col(shore, "valid", n, True, bool) & ood}
-            zones = None if zones is None else {**zones, "valid": _col(zones, "valid", n, True, bool) & ood}
-
-        if contacts is None or len(contacts.get("own", ())) == 0:
-            if self._contacts.facts:
-                self._contacts.retract_all()
+    def _sync(self, ships: Frame, contacts: Frame | None, shore: Frame | None, zones: Frame | None) -> int:
+        """Write the surface picture; ships the OOD does not drive get no contact/shore/zone facts."""
+        written = self._ships.sync(ships)
+        ood = ships.ood
+        if ood is None or ood.all():
+            self._ood = None
         else:
-            own = np.asarray(contacts["own"], dtype=np.int64)
-            oth = np.asarray(contacts["other"], dtype=np.int64)
-            m = own.shape[0]
-            cnum = np.column_stack((
-                _col(contacts, "range", m), np.mod(_col(contacts, "true_bearing", m), 360.0),
-                np.mod(_col(contacts, "rel_bearing", m), 360.0),
-                np.mod(_col(contacts, "target_angle", m), 360.0),
-                _col(contacts, "cpa", m), _col(contacts, "tcpa", m),
-                _col(contacts, "intercept_range", m, BIG),
-                np.mod(_col(contacts, "other_heading", m, snum[oth, 2]), 360.0),
-                _col(contacts, "other_speed", m, snum[oth, 3])))
-            csym = np.empty((m, 1), dtype=object)
-            oc = contacts.get("other_class")
-            csym[:, 0] = ssym[oth, 0] if oc is None else [str(c) for c in oc]
-            idarr = np.asarray(ids, dtype=object)
-            written += self._contacts.sync(
-                (idt, own.tobytes(), oth.tobytes()),
-                lambda: list(zip(idarr[own].tolist(), idarr[oth].tolist())), _clean(cnum), csym)
-
-        written += self._sync_per_ship(self._shore, shore, ids, idt, self._shore_arrays)
-        written += self._sync_per_ship(self._zones, zones, ids, idt, self._zone_arrays)
-        self.facts_written += written
-        return ids, snum
-
-    @staticmethod
-    def _subset(d: Mapping, keep: np.ndarray) -> dict:
-        """Rows `keep` of a dict of equal-length arrays (scalars and None pass through)."""
-        m = keep.shape[0]
-        return {k: (np.asarray(v)[keep] if v is not None and np.ndim(v) and len(v) == m else v)
-                for k, v in d.items()}
-
-    def _sync_per_ship(self, table, data, ids, idt, build) -> int:
-        if data is None:
-            if table.facts:
-                table.retract_all()
-            return 0
-        n = len(ids)
-        num, sym = build(data, n)
-        valid = _col(data, "valid", n, True, bool)
-        if valid.all():
-            return table.sync(idt, lambda: [(i,) for i in ids], num, sym)
-        sel = np.flatnonzero(valid)
-        sel_ids = [ids[i] for i in sel]
-        return table.sync((idt, valid.tobytes()), lambda: [(i,) for i in sel_ids], num[sel], sym[sel])
-
-    @staticmethod
-    def _shore_arrays(shore, n):
-        if "clear" in shore:
-            clear = np.asarray(shore["clear"], dtype=float).reshape(n, len(_SHORE_RAY_SLOTS))
-        else:
-            clear = np.column_stack([_col(shore, s.replace("-", "_"), n, BIG) for s in _SHORE_RAY_SLOTS])
-        num = np.column_stack((
-            _col(shore, "ahead_range", n, BIG), _col(shore, "fwd_range", n, BIG),
-            np.mod(_col(shore, "fwd_rel_bearing", n, 0.0), 360.0), clear,
-            _col(shore, "nearest_range", n, BIG)))
-        return _clean(num), np.empty((n, 0), dtype=object)
-
-    @staticmethod
-    def _zone_arrays(zones, n):
-        num = np.column_stack((
-            (np.mod(_col(zones, "center_rel_bearing", n, 0.0) + 180.0, 360.0) - 180.0),
-            np.mod(_col(zones, "beacon_d_true_bearing", n, 0.0), 360.0),
-            np.mod(_col(zones, "beacon_f_true_bearing", n, 0.0), 360.0)))
-        names = zones.get("name")
-        sym = np.empty((n, 1), dtype=object)
-        sym[:, 0] = "none" if names is None else [str(z) if str(z) else "none" for z in names]
-        return _clean(num), sym
-
-    def _sync_keyed(self, table: _FactTable, data: Mapping | None, keys: tuple[str, ...],
-                    num: tuple[str, ...], sym: tuple[str, ...]) -> int:
-        """One air fact table from a dict of arrays (keys: slot names with _ for -); None = no facts."""
-        n = 0 if data is None else len(data[keys[0].replace("-", "_")])
-        if n == 0:
-            if table.facts:
-                table.retract_all()
-            return 0
-        kcols = [[str(v) for v in data[k.replace("-", "_")]] for k in keys]
-        for col in kcols:
-            for v in col:
-                if not _ID_RE.match(v):
-                    raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
-        kk = list(zip(*kcols))
-        narr = np.column_stack([_col(data, k.replace("-", "_"), n) for k in num])
-        ang = [i for i, k in enumerate(num) if k in table.ang_names]
-        narr[:, ang] = np.mod(narr[:, ang], 360.0)
-        sarr = np.empty((n, len(sym)), dtype=object)
-        for j, k in enumerate(sym):
-            v = data[k.replace("-", "_")]
-            sarr[:, j] = [str(x) for x in (np.broadcast_to(np.asarray(v, dtype=object), (n,)))]
-        return table.sync(tuple(kk), lambda: kk, _clean(narr.astype(float)), sarr)
+            if self._ood_sig != (ships.sig, ood.tobytes()):
+                self._ood_sig = (ships.sig, ood.tobytes())
+                self._ood = {k[0] for k, d in zip(ships.keys(), ood.tolist()) if d}
+            contacts = None if contacts is None else contacts.rows(ood[contacts.own])
+            shore = None if shore is None else shore.rows(ood[shore.own])
+            zones = None if zones is None else zones.rows(ood[zones.own])
+        return (written + self._contacts.sync(contacts) + self._shore.sync(shore)
+                + self._zones.sync(zones))
 
     # ------------------------------------------------------------------ one cycle
-    def decide(self, t: float, ships: Mapping[str, np.ndarray], contacts: Mapping | None = None,
-               shore: Mapping | None = None, zones: Mapping | None = None,
+    def decide(self, t: float, ships: Mapping | Frame, contacts: Mapping | Frame | None = None,
+               shore: Mapping | Frame | None = None, zones: Mapping | Frame | None = None,
                commands: Iterable[Mapping] = (), boxes: Mapping | None = None, helos: Mapping | None = None,
                decks: Mapping | None = None, missiles: Mapping | None = None,
                threats: Mapping | None = None) -> list[Order]:
         """Write this cycle's situation as facts, run the rules, return the orders that change
-        a ship's ordered heading or speed (at most one per ship).  Air entities' orders, launches
-        and notices of the cycle are left in `air_orders`, `launches` and `notices`."""
+        a ship's ordered heading or speed (at most one per ship).  Each table is a dict of arrays
+        (see docs/rules.md) or a ready `Frame` (the simulation's fast path).  Air entities' orders,
+        launches and notices of the cycle are left in `air_orders`, `launches` and `notices`."""
         self._now.value = float(t)
-        ids, snum = self._sync(ships, contacts, shore, zones)
-        self.facts_written += (
-            self._sync_keyed(self._box, boxes, ("own",), ("heading", "ordered-heading"), ("kind", "cell"))
-            + self._sync_keyed(self._helos, helos, ("id",), HELO_NUM, ("mode", "riding"))
-            + self._sync_keyed(self._decks, decks, ("helo", "ship"), DECK_NUM, ("class", "over"))
-            + self._sync_keyed(self._missiles, missiles, ("id",), MISSILE_NUM, ("target", "phase"))
-            + self._sync_keyed(self._threats, threats, ("own", "other"), ("range", "bearing", "elevation"),
-                               ("class",)))
+        if not isinstance(ships, Frame):
+            ships = ship_frame(ships)
+        if contacts is not None and not isinstance(contacts, Frame):
+            contacts = contact_frame(contacts, ships)
+        if shore is not None and not isinstance(shore, Frame):
+            shore = shore_frame(shore, ships)
+        if zones is not None and not isinstance(zones, Frame):
+            zones = zone_frame(zones, ships)
+        written = self._sync(ships, contacts, shore, zones)
+        if boxes is not None or helos is not None or decks is not None or missiles is not None \
+                or threats is not None or self._air_facts:
+            written += sum(table.sync(keyed_frame(table.layout, data)) for table, data in (
+                (self._box, boxes), (self._helos, helos), (self._decks, decks), (self._missiles, missiles),
+                (self._threats, threats)))
+            self._air_facts = any(t.facts for t in self._air_tables)
+        self.facts_written += written
         for c in commands:
             self._cmd_tpl.assert_fact(entity=clips.Symbol(str(c["entity"])),
                                       order=clips.Symbol(str(c["order"])),
@@ -671,7 +510,7 @@ class OODEngine:
         self.last_firings = fired
         self.rule_firings += fired
         self._collect_air()
-        return self._collect(ids, snum)
+        return self._collect(ships)
 
     def _collect_air(self) -> None:
         self.air_orders, self.launches, self.notices = [], [], []
@@ -704,7 +543,7 @@ class OODEngine:
                 self.notices.append({"entity": str(ent), "kind": str(kind), "why": str(why)})
                 k += 4
 
-    def _collect(self, ids: list[str], snum: np.ndarray) -> list[Order]:
+    def _collect(self, ships: Frame) -> list[Order]:
         if _lib is not None and _lib.GetNextFactInTemplate(self._order_tpl._ptr(), _ffi.NULL) == _ffi.NULL:
             return []  # the usual quiet cycle: one C call
         flat = self.env.call("ood-take-orders")  # every order as one flat list, retracted in CLIPS
@@ -720,7 +559,8 @@ class OODEngine:
             ship = str(ship)
             if ship not in best or int(pri) > best[ship][0]:
                 best[ship] = (int(pri), float(hdg), float(spd), rules, why)
-        index = {s: i for i, s in enumerate(ids)}
+        index = {k[0]: i for i, k in enumerate(ships.keys())}
+        snum = ships.num
         out = []
         for ship, (pri, hdg, spd, rules, why) in best.items():
             if self._ood is not None and ship not in self._ood:

@@ -25,7 +25,7 @@ from ..world.scenario import SURFACE_CLASSES, Scenario, check_command
 from ..sensing.box import box_cells
 from .air_ops import AirOps
 from .fleet import Fleet
-from .situation import ood_inputs
+from .situation import OODInputs
 
 SENSOR_RANGE_YD = 12000.0  # contacts reported to the OOD: the rules act inside 12,000 yd (act-range)
 # hull length x beam (yd) of remote ships by guessed class, for collision checks
@@ -77,6 +77,7 @@ class Simulation:
                                 extra_rule_files=tuple(scenario.rules) + tuple(self.opt.rule_files),
                                 builtin=self.opt.builtin_rules, params=params or None,
                                 avoidance=scenario.avoidance, air=bool(air_specs))
+        self.inputs = OODInputs(self.fleet)
         self.air = AirOps(air_specs, self.engine.params)  # helicopters, hostile aircraft, SAMs in flight
         self.k = 0
         self.stats = RunStats()
@@ -184,8 +185,8 @@ class Simulation:
         if not self.fleet.ood.any() and not len(self.air) and not commands:
             return
         pic, n_remote = self.surface_picture()
-        ships, contacts, shore_d, zones_d = ood_inputs(self.fleet, con, shore, zones, pic if n_remote else None)
-        orders = self.engine.decide(self.t, ships, contacts, shore_d, zones_d, commands=commands,
+        ships, contacts, shore_f, zones_f = self.inputs.frames(con, shore, zones, pic if n_remote else None)
+        orders = self.engine.decide(self.t, ships, contacts, shore_f, zones_f, commands=commands,
                                     **self.air_inputs())
         self.air.apply(self, self.engine.air_orders, self.engine.launches)
         for n in self.engine.notices:

@@ -1,9 +1,21 @@
-"""Sensing results -> the arrays the OOD engine turns into CLIPS facts (names as in templates.clp)."""
+"""Sensing results -> the fact frames the OOD engine writes into CLIPS (layouts in ood/facts.py).
+
+Numbers reach CLIPS quantised: positions to 25 yd, distances and times to 2 % of their size.  A rule
+compares a range or a time with a threshold; a 2 % step keeps that comparison within 2 % while a
+distant, slowly changing contact no longer rewrites its fact every cycle.  The rows are filled by
+compiled kernels, so a cycle costs a few microseconds whatever the fleet size.
+"""
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
+import numpy as np
+from numba import njit
+
+from .. import units
+from ..ood.facts import (CONTACT, SHIP, SHORE, SHORE_RAY_REL_BEARINGS, ZONE, Frame, clean, pair_frame,
+                         per_ship_frame)
 from ..sensing.contacts import ContactTable
 from ..sensing.shore import ShoreTable
 from ..sensing.zones import ZoneTable
@@ -11,118 +23,192 @@ from .fleet import Fleet
 
 FAR = 1.0e9  # "no such hazard" in a CLIPS FLOAT slot
 REL_STEP = 0.02  # distances and times reach CLIPS quantised to 2 % of their size ...
-FLOOR = {"yd": 250.0, "s": 60.0}  # ... and to 2 % of these floors below them (5 yd, 1.2 s)
-_LOG_STEP = np.log1p(REL_STEP)
-
-
-def quantise(v, floor):
-    """Relative quantisation: |v| >= floor to steps of 2 % of |v|, below it to 2 % of the floor.
-
-    A rule compares a range or time with a threshold; a 2 % step keeps that comparison within 2 % while
-    a distant, slowly changing contact no longer rewrites its CLIPS fact every cycle.
-    """
-    v = np.asarray(v, dtype=float)
-    a = np.abs(v)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        big = np.sign(v) * np.exp(np.round(np.log(a) / _LOG_STEP) * _LOG_STEP)
-    small_step = floor * REL_STEP
-    out = np.where(a >= floor, big, np.round(v / small_step) * small_step)
-    return np.where(np.isfinite(v), out, v)
-
-
+FLOOR_YD, FLOOR_S = 250.0, 60.0  # ... and to 2 % of these floors below them (5 yd, 1.2 s)
 POSITION_STEP_YD = 25.0  # x, y reach CLIPS to the nearest 25 yd (the built-in rules use ranges, not x/y)
+_LOG_STEP = math.log1p(REL_STEP)
+_KNOT = units.KNOT_IN_YDS
 
 
-def _finite(a):
-    return np.where(np.isfinite(a), a, FAR)
+@njit(cache=True)
+def quantise(v, floor):
+    """Relative quantisation of one number: |v| >= floor to steps of 2 % of |v|, below it to 2 % of
+    the floor; NaN and +-inf become FAR ("none")."""
+    if not np.isfinite(v):
+        return FAR
+    a = abs(v)
+    if a >= floor:
+        q = math.exp(np.rint(math.log(a) / _LOG_STEP) * _LOG_STEP)
+        return q if v > 0.0 else -q
+    step = floor * REL_STEP
+    return np.rint(v / step) * step
 
 
-def _dist(a):
-    return _finite(quantise(a, FLOOR["yd"]))
+@njit(cache=True)
+def _angle(v):
+    """Degrees in [0, 360); NaN stays NaN (written as BIG)."""
+    return v % 360.0
 
 
-def ship_inputs(fleet: Fleet) -> dict:
-    s = fleet.state
-    goal_bearing, goal_range = fleet.goal_geometry()
-    has_goal = np.isfinite(fleet.goal_x)
-    return {
-        "id": fleet.ids, "cls": fleet.classes, "ood": fleet.ood,
-        "x": np.round(s.x / POSITION_STEP_YD) * POSITION_STEP_YD,
-        "y": np.round(s.y / POSITION_STEP_YD) * POSITION_STEP_YD, "heading": s.heading, "speed": fleet.speed_kts,
-        "ordered_heading": s.ordered_heading, "ordered_speed": s.ordered_speed,
-        "max_speed": fleet.max_speed, "length": fleet.length, "tactical_diameter": fleet.tactical_diameter,
-        "goal_x": np.where(has_goal, fleet.goal_x, 0.0), "goal_y": np.where(has_goal, fleet.goal_y, 0.0),
-        "has_goal": has_goal, "goal_bearing": np.where(has_goal, goal_bearing, 0.0),
-        "goal_range": np.where(has_goal, quantise(goal_range, FLOOR["yd"]), FAR),
-    }
-
-
-def contact_inputs(con: ContactTable, heading: np.ndarray, speed: np.ndarray) -> dict:
-    return {
-        "own": con.own, "other": con.other, "range": _dist(con.range_yd), "true_bearing": con.true_bearing,
-        "rel_bearing": con.rel_bearing, "target_angle": con.target_angle, "cpa": _dist(con.cpa_yd),
-        "tcpa": _finite(quantise(con.tcpa_s, FLOOR["s"])), "intercept_range": _dist(con.intercept_range_yd),
-        "other_heading": heading[con.other], "other_speed": speed[con.other],
-    }
-
-
-def shore_inputs(sh: ShoreTable) -> dict:
-    out = {"ahead_range": _dist(sh.ahead_range_yd), "fwd_range": _dist(sh.point_range_yd),
-           "fwd_rel_bearing": np.nan_to_num(sh.point_rel_bearing), "nearest_range": _dist(sh.nearest_yd)}
-    for side, sign in (("stbd", 1), ("port", -1)):
-        for ang in (30, 60, 90):
-            out[f"clear_{side}_{ang}"] = _dist(sh.ray(sign * ang))
-    return out
-
-
-def zone_inputs(z: ZoneTable) -> dict:
-    rel = z.center_rel_bearing
-    return {
-        "name": [n if n else "none" for n in z.zone],
-        "center_rel_bearing": np.nan_to_num(np.where(rel >= 180.0, rel - 360.0, rel)),
-        "beacon_d_true_bearing": z.beacon_true_bearing.get("D", np.zeros(len(rel))),
-        "beacon_f_true_bearing": z.beacon_true_bearing.get("F", np.zeros(len(rel))),
-    }
-
-
-def with_remote(ships: dict, pic: dict, n_local: int) -> dict:
-    """Append remote ships (no OOD of ours, no goal) so contact indices resolve to their ids."""
-    n = len(pic["ids"]) - n_local
-    out = {}
-    for k, v in ships.items():
-        if k == "id":
-            out[k] = list(pic["ids"])
-        elif k == "cls":
-            out[k] = list(v) + ["OTHER"] * n
-        elif k in ("x", "y", "heading", "speed", "length"):
-            out[k] = pic[k]
-        elif k in ("ood", "has_goal"):
-            out[k] = np.concatenate([v, np.zeros(n, dtype=bool)])
-        elif k == "goal_range":
-            out[k] = np.concatenate([v, np.full(n, FAR)])
-        elif k == "ordered_heading":
-            out[k] = np.concatenate([v, pic["heading"][n_local:]])
-        elif k == "ordered_speed":
-            out[k] = np.concatenate([v, pic["speed"][n_local:]])
+@njit(cache=True)
+def _ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y, out):
+    for i in range(x.shape[0]):
+        out[i, 0] = np.rint(x[i] / POSITION_STEP_YD) * POSITION_STEP_YD
+        out[i, 1] = np.rint(y[i] / POSITION_STEP_YD) * POSITION_STEP_YD
+        out[i, 2] = _angle(heading[i])
+        out[i, 3] = u[i] / _KNOT
+        out[i, 4] = _angle(ordered_heading[i])
+        out[i, 5] = ordered_speed[i]
+        out[i, 6] = max_speed[i]
+        out[i, 7] = length[i]
+        out[i, 8] = td[i]
+        if np.isfinite(goal_x[i]):
+            dx, dy = goal_x[i] - x[i], goal_y[i] - y[i]
+            out[i, 9], out[i, 10] = goal_x[i], goal_y[i]
+            out[i, 11] = _angle(math.degrees(math.atan2(dx, dy)))
+            out[i, 12] = quantise(math.hypot(dx, dy), FLOOR_YD)
         else:
-            out[k] = np.concatenate([v, np.full(n, float(np.mean(v)) if len(v) else 0.0)])
+            out[i, 9] = out[i, 10] = out[i, 11] = 0.0
+            out[i, 12] = FAR
     return out
 
 
-def ood_inputs(fleet: Fleet, con: ContactTable, shore: ShoreTable | None, zones: ZoneTable | None,
+@njit(cache=True)
+def _contact_rows(rng, tb, rb, ta, cpa, tcpa, intercept, other, heading, speed, out):
+    for j in range(rng.shape[0]):
+        out[j, 0] = quantise(rng[j], FLOOR_YD)
+        out[j, 1] = _angle(tb[j])
+        out[j, 2] = _angle(rb[j])
+        out[j, 3] = _angle(ta[j])
+        out[j, 4] = quantise(cpa[j], FLOOR_YD)
+        out[j, 5] = quantise(tcpa[j], FLOOR_S)
+        out[j, 6] = quantise(intercept[j], FLOOR_YD)
+        out[j, 7] = _angle(heading[other[j]])
+        out[j, 8] = speed[other[j]]
+    return out
+
+
+@njit(cache=True)
+def _shore_rows(ahead, point_range, point_rel, rays, ray_cols, nearest, out):
+    for i in range(ahead.shape[0]):
+        out[i, 0] = quantise(ahead[i], FLOOR_YD)
+        out[i, 1] = quantise(point_range[i], FLOOR_YD)
+        out[i, 2] = _angle(point_rel[i]) if np.isfinite(point_rel[i]) else 0.0
+        for k in range(ray_cols.shape[0]):
+            out[i, 3 + k] = quantise(rays[i, ray_cols[k]], FLOOR_YD)
+        out[i, 3 + ray_cols.shape[0]] = quantise(nearest[i], FLOOR_YD)
+    return out
+
+
+@njit(cache=True)
+def _zone_rows(center_rel, beacon_d, beacon_f, out):
+    for i in range(center_rel.shape[0]):
+        rel = center_rel[i]
+        out[i, 0] = (rel + 180.0) % 360.0 - 180.0 if np.isfinite(rel) else 0.0
+        out[i, 1] = _angle(beacon_d[i])
+        out[i, 2] = _angle(beacon_f[i])
+    return out
+
+
+class OODInputs:
+    """Builds each cycle's frames for one fleet; keys, symbols and ray columns are cached between
+    cycles and rebuilt only when they change."""
+
+    def __init__(self, fleet: Fleet):
+        self.fleet = fleet
+        self._ids: tuple | None = None
+        self._sym_sig = None
+        self._ship_sym: list = []
+        self._contact_sig = None
+        self._contact_sym: list = []
+        self._ray_cols: dict = {}
+
+    def ships(self, pic: dict | None = None) -> Frame:
+        f, s = self.fleet, self.fleet.state
+        n_local = len(f)
+        has_goal = np.isfinite(f.goal_x)
+        if pic is None:
+            cols = (s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.max_speed, f.length,
+                    f.tactical_diameter, f.goal_x, f.goal_y)
+            ids, classes, ood = f.ids, f.classes, f.ood
+        else:  # remote ships after ours: no OOD of ours, no goal, guessed dimensions
+            n = len(pic["ids"]) - n_local
+            pad = lambda v, fill: np.concatenate([v, np.full(n, fill)])  # noqa: E731
+            mean = lambda v: float(np.mean(v)) if len(v) else 0.0  # noqa: E731
+            cols = (pic["x"], pic["y"], pic["heading"], units.kts_to_yds(pic["speed"]),
+                    np.concatenate([s.ordered_heading, pic["heading"][n_local:]]),
+                    np.concatenate([s.ordered_speed, pic["speed"][n_local:]]),
+                    pad(f.max_speed, mean(f.max_speed)), pic["length"], pad(f.tactical_diameter, mean(f.tactical_diameter)),
+                    pad(f.goal_x, np.nan), pad(f.goal_y, np.nan))
+            ids, classes = pic["ids"], list(f.classes) + ["OTHER"] * n
+            ood, has_goal = pad(f.ood, False).astype(bool), pad(has_goal, False).astype(bool)
+        if self._ids is None or len(self._ids) != len(ids) or list(self._ids) != list(ids):
+            self._ids = tuple(ids)
+        sym_sig = (self._ids, has_goal.tobytes())
+        if sym_sig != self._sym_sig:
+            self._sym_sig = sym_sig
+            self._ship_sym = [(str(c), "yes" if g else "no") for c, g in zip(classes, has_goal.tolist())]
+        num = _ship_rows(*[np.ascontiguousarray(c, dtype=float) for c in cols],
+                         np.empty((len(ids), len(SHIP.num_slots))))
+        idt = self._ids
+        return Frame(idt, lambda: [(i,) for i in idt], clean(num), self._ship_sym, np.arange(len(idt)),
+                     np.asarray(ood, dtype=bool))
+
+    def contacts(self, con: ContactTable, ships: Frame, heading: np.ndarray, speed_kts: np.ndarray) -> Frame | None:
+        if len(con) == 0:
+            return None
+        own = np.ascontiguousarray(con.own, dtype=np.int64)
+        oth = np.ascontiguousarray(con.other, dtype=np.int64)
+        num = _contact_rows(con.range_yd, con.true_bearing, con.rel_bearing, con.target_angle, con.cpa_yd,
+                            con.tcpa_s, con.intercept_range_yd, oth, np.ascontiguousarray(heading, dtype=float),
+                            np.ascontiguousarray(speed_kts, dtype=float), np.empty((len(own), len(CONTACT.num_slots))))
+        frame = pair_frame(ships, own, oth, clean(num), [])
+        if frame.sig != self._contact_sig:
+            self._contact_sig = frame.sig
+            self._contact_sym = [(ships.sym[j][0],) for j in oth.tolist()]
+        frame.sym = self._contact_sym
+        return frame
+
+    def shore(self, sh: ShoreTable | None, ships: Frame) -> Frame | None:
+        if sh is None:
+            return None
+        key = tuple(np.asarray(sh.ray_rel_deg, dtype=float).tolist())
+        cols = self._ray_cols.get(key)
+        if cols is None:
+            cols = np.array([int(np.flatnonzero(np.isclose(sh.ray_rel_deg, b % 360.0))[0])
+                             for b in SHORE_RAY_REL_BEARINGS], dtype=np.int64)
+            self._ray_cols[key] = cols
+        n_local = len(sh.ahead_range_yd)
+        num = _shore_rows(sh.ahead_range_yd, sh.point_range_yd, sh.point_rel_bearing, sh.ray_range_yd, cols,
+                          sh.nearest_yd, np.empty((n_local, len(SHORE.num_slots))))
+        return per_ship_frame(ships, _pad(num, len(ships), FAR), [()] * len(ships), _local(ships, n_local))
+
+    def zones(self, z: ZoneTable | None, ships: Frame) -> Frame | None:
+        if z is None:
+            return None
+        n_local = len(z.zone)
+        zeros = np.zeros(n_local)
+        num = _zone_rows(z.center_rel_bearing, z.beacon_true_bearing.get("D", zeros),
+                         z.beacon_true_bearing.get("F", zeros), np.empty((n_local, len(ZONE.num_slots))))
+        names = [(str(n) if n else "none",) for n in z.zone] + [("none",)] * (len(ships) - n_local)
+        return per_ship_frame(ships, _pad(num, len(ships), 0.0), names, _local(ships, n_local))
+
+    def frames(self, con: ContactTable, shore: ShoreTable | None, zones: ZoneTable | None,
                pic: dict | None = None):
-    """(ships, contacts, shore, zones) dicts of arrays for OODEngine.decide; `pic` adds remote ships."""
-    ships = ship_inputs(fleet)
-    heading, speed = fleet.state.heading, fleet.speed_kts
-    if pic is not None:
-        ships = with_remote(ships, pic, len(fleet))
-        heading, speed = pic["heading"], pic["speed"]
-    shore_d = shore_inputs(shore) if shore is not None else None
-    zones_d = zone_inputs(zones) if zones is not None else None
-    if pic is not None:  # per-ship tables get (ignored) rows for the remote ships
-        n = len(pic["ids"]) - len(fleet)
-        pad = lambda d, fill: {k: (list(v) + ["none"] * n) if k == "name" else  # noqa: E731
-                               np.concatenate([v, np.full(n, fill)]) for k, v in d.items()}
-        shore_d = pad(shore_d, FAR) if shore_d is not None else None
-        zones_d = pad(zones_d, 0.0) if zones_d is not None else None
-    return ships, contact_inputs(con, heading, speed), shore_d, zones_d
+        """(ships, contacts, shore, zones) frames for OODEngine.decide; `pic` adds remote ships."""
+        ships = self.ships(pic)
+        if pic is None:
+            heading, speed = self.fleet.state.heading, self.fleet.speed_kts
+        else:
+            heading, speed = pic["heading"], pic["speed"]
+        return ships, self.contacts(con, ships, heading, speed), self.shore(shore, ships), self.zones(zones, ships)
+
+
+def _pad(num: np.ndarray, n: int, fill: float) -> np.ndarray:
+    """Rows for remote ships (never written: they are not ours to drive)."""
+    if num.shape[0] == n:
+        return num
+    return np.vstack([num, np.full((n - num.shape[0], num.shape[1]), fill)])
+
+
+def _local(ships: Frame, n_local: int) -> np.ndarray | None:
+    return None if len(ships) == n_local else np.arange(len(ships)) < n_local
