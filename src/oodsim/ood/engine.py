@@ -271,12 +271,7 @@ class _FactTable:
             return 0
         num, sym = frame.num, frame.sym
         if frame.sig != self.sig:
-            keys = list(frame.keys())
-            for k in keys:
-                for v in k:
-                    if not _ID_RE.match(v):
-                        raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
-            self._rekey(keys, num, sym)
+            self._rekey(list(frame.keys()), num, sym)
             self.sig = frame.sig
         cells = changed_cells(num, self.last, self.tol, self.ang)
         changed: dict[int, list] = {}
@@ -319,6 +314,11 @@ class _FactTable:
         old = {k: i for i, k in enumerate(self.keys)}
         if len(set(keys)) != len(keys):
             raise ValueError(f"{self.tpl.name}: duplicate keys in one cycle")
+        for k in keys:
+            if k not in old:
+                for v in k:
+                    if not _ID_RE.match(v):
+                        raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
         wanted = set(keys)
         for k, i in old.items():
             if k not in wanted:
