@@ -24,9 +24,13 @@ def register(sub) -> None:
         "baseline (bench/baseline.py: all-pairs contacts, facts asserted one by one each cycle) runs "
         "the same traffic on a shorter slice in the same process. Prints one JSON object last.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--ships", type=int, default=1000, help="number of OOD ships")
+    p.add_argument("--ships", type=int, default=1000, help="number of OOD ships (traffic)")
+    p.add_argument("--scenario", default=None,
+                   help="benchmark this scenario (built-in name or TOML path, e.g. lake) instead of "
+                   "open-water traffic; its own ships, physics at the run default unless --physics-hz")
     p.add_argument("--duration", type=float, default=60.0, help="simulated seconds")
-    p.add_argument("--physics-hz", type=float, default=30.0, help="physics steps per simulated second")
+    p.add_argument("--physics-hz", type=float, default=None,
+                   help="physics steps per simulated second (default: 30 for traffic, 10 for --scenario)")
     p.add_argument("--decision-hz", type=float, default=10.0, help="decisions per ship per simulated second")
     p.add_argument("--baseline-seconds", type=float, default=2.0,
                    help="simulated seconds of the baseline slice (0 = skip)")
@@ -35,6 +39,9 @@ def register(sub) -> None:
                    help="split the fleet over P processes sharing one DIS exercise on loopback, each "
                    "paced in real time (reports whether they kept up)")
     p.add_argument("--dis-port", type=int, default=0, help="with --processes: UDP port (0 = a free one)")
+    p.add_argument("--phases", action="store_true",
+                   help="also report where the wall time goes per decision cycle (sensing, writing facts, "
+                   "CLIPS run, incident checks, the rest: physics, recording, loop); costs ~1 us a cycle")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -53,9 +60,47 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def time_phases(sim) -> dict:
+    """Wrap the simulation's per-cycle calls with wall-clock accumulators (seconds, by phase)."""
+    acc = {"sense": 0.0, "ood": 0.0, "clips_run": 0.0, "incidents": 0.0}
+
+    def wrap(obj, name, key):
+        inner = getattr(obj, name)
+
+        def timed(*a, **kw):
+            t0 = time.perf_counter()
+            try:
+                return inner(*a, **kw)
+            finally:
+                acc[key] += time.perf_counter() - t0
+        setattr(obj, name, timed)
+
+    wrap(sim, "sense", "sense")
+    wrap(sim.engine, "decide", "ood")
+    wrap(sim.engine.env, "run", "clips_run")
+    wrap(sim, "check_incidents", "incidents")
+    return acc
+
+
+def phase_report(acc: dict, wall: float, cycles: int) -> dict:
+    """Microseconds per decision cycle by phase; `ood_facts` is decide() without the CLIPS run."""
+    us = lambda v: round(v / max(cycles, 1) * 1e6, 1)  # noqa: E731
+    rest = wall - acc["sense"] - acc["ood"] - acc["incidents"]
+    return {"sense": us(acc["sense"]), "ood_facts": us(acc["ood"] - acc["clips_run"]),
+            "clips_run": us(acc["clips_run"]), "incidents": us(acc["incidents"]),
+            "physics_and_rest": us(rest), "total": us(wall)}
+
+
 def run(args) -> int:
     from ..sim.simulation import SimOptions, Simulation
+    from ..world.scenario import load_scenario
 
+    if args.scenario is not None:
+        if args.processes > 1:
+            raise UserError("--scenario: not with --processes (the split fleet is open-water traffic)")
+        return _run_scenario(args, load_scenario(args.scenario, seed=args.seed, duration=args.duration))
+    if args.physics_hz is None:
+        args.physics_hz = 30.0
     if args.ships < 1:
         raise UserError(f"--ships: {args.ships} is not allowed; expected at least 1")
     for name in ("duration", "physics_hz", "decision_hz"):
@@ -78,6 +123,7 @@ def run(args) -> int:
         from tqdm import tqdm
 
         bar = tqdm(total=int(args.duration), unit="sim s", desc=f"{args.ships} ships", file=sys.stderr, leave=False)
+    acc = time_phases(sim) if args.phases else None
     start = time.perf_counter()
     sim.run(args.duration, progress=(lambda t: bar.update(int(t) - bar.n)) if bar else None)
     wall = time.perf_counter() - start
@@ -92,6 +138,8 @@ def run(args) -> int:
         "orders": sim.stats.orders, "collisions": sim.stats.collisions,
         "min_separation_yd": round(sim.stats.min_separation_yd, 1),
     }
+    if acc is not None:
+        result["phases_us_per_cycle"] = phase_report(acc, wall, sim.stats.decision_cycles)
     baseline = _load_baseline() if args.baseline_seconds > 0 else None
     if baseline is not None:
         b = baseline.run_baseline(traffic_scenario(args.ships, seed=args.seed), args.baseline_seconds,
@@ -101,6 +149,48 @@ def run(args) -> int:
     elif args.baseline_seconds > 0:
         result["baseline_note"] = f"{BASELINE} not found (run from a source checkout)"
     result["peak_rss_mb"] = round(peak_rss_mb(), 1)
-    result["machine"] = f"{platform.processor() or platform.machine()}, {platform.system()} {platform.release()}"
+    result["machine"] = _machine()
+    print(json.dumps(result))
+    return 0
+
+
+def _machine() -> str:
+    return f"{platform.processor() or platform.machine()}, {platform.system()} {platform.release()}"
+
+
+def _run_scenario(args, scenario) -> int:
+    """`oodsim bench --scenario NAME`: one headless run of a scenario, no recording (as `oodsim run --quiet`
+    but without writing files), reporting its real-time factor and optionally where the time goes."""
+    from ..sim.simulation import SimOptions, Simulation
+
+    opt = SimOptions(decision_hz=args.decision_hz)
+    if args.physics_hz is not None:
+        opt.physics_hz = args.physics_hz
+    sim = Simulation(scenario, opt)
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=int(args.duration), unit="sim s", desc=scenario.name, file=sys.stderr, leave=False)
+    acc = time_phases(sim) if args.phases else None
+    start = time.perf_counter()
+    sim.run(args.duration, progress=(lambda t: bar.update(int(t) - bar.n)) if bar else None)
+    wall = time.perf_counter() - start
+    if bar:
+        bar.close()
+    n = len(sim.fleet)
+    result = {
+        "scenario": scenario.name, "ships": n, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
+        "realtime_factor": round(sim.t / wall, 1), "physics_hz": opt.physics_hz, "decision_hz": opt.decision_hz,
+        "ship_decisions_per_s": round(n * sim.stats.decision_cycles / wall, 1),
+        "orders": sim.stats.orders, "rule_firings": sim.stats.rule_firings,
+        "facts_written": sim.engine.facts_written, "collisions": sim.stats.collisions,
+        "groundings": sim.stats.groundings,
+        "min_separation_yd": round(sim.stats.min_separation_yd, 1),
+    }
+    if acc is not None:
+        result["phases_us_per_cycle"] = phase_report(acc, wall, sim.stats.decision_cycles)
+    result["peak_rss_mb"] = round(peak_rss_mb(), 1)
+    result["machine"] = _machine()
     print(json.dumps(result))
     return 0

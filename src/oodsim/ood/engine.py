@@ -265,26 +265,29 @@ class _FactTable:
 
     def sync(self, frame: Frame | None) -> int:
         """Make the facts equal `frame` (None or empty: no facts); returns the facts written."""
-        if frame is None or len(frame) == 0:
+        if frame is None or frame.num.shape[0] == 0:
             if self.facts:
                 self.retract_all()
             return 0
         num, sym = frame.num, frame.sym
-        if frame.sig != self.sig:
+        if frame.sig is not self.sig and frame.sig != self.sig:
             self._rekey(list(frame.keys()), num, sym)
             self.sig = frame.sig
         cells = changed_cells(num, self.last, self.tol, self.ang)
+        same_sym = sym is self.last_sym or sym == self.last_sym
+        if same_sym and not cells.shape[0]:
+            return 0  # the usual quiet cycle
         changed: dict[int, list] = {}
         if cells.shape[0]:
             k = num.shape[1]
             for cell in cells.tolist():
                 changed.setdefault(cell // k, []).append(cell % k)
         schanged: dict[int, list] = {}
-        if sym != self.last_sym:
+        if not same_sym:
             for r, (new, old) in enumerate(zip(sym, self.last_sym)):
                 if new != old:
                     schanged[r] = [c for c, (a, b) in enumerate(zip(new, old)) if a != b]
-            self.last_sym = list(sym)
+            self.last_sym = sym
         if not changed and not schanged:
             return 0
         rows = sorted(set(changed) | set(schanged))

@@ -194,6 +194,8 @@ class Simulation:
             self.emit({"t": round(self.t, 3), **n})
         self.stats.decision_cycles += 1
         self.stats.rule_firings = self.engine.rule_firings
+        if not orders:
+            return
         index = {sid: i for i, sid in enumerate(self.fleet.ids)}
         s = self.fleet.state
         for o in orders:
@@ -227,9 +229,8 @@ class Simulation:
         x, y = pic["x"], pic["y"]
         pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"])
         now = {(pic["ids"][a], pic["ids"][b]) for a, b in pairs}
-        index = {sid: i for i, sid in enumerate(pic["ids"])}
         for a, b in sorted(now - self._touching):
-            i, j = index[a], index[b]
+            i, j = pic["ids"].index(a), pic["ids"].index(b)
             self.stats.collisions += 1
             self.emit({"t": round(self.t, 3), "entity": a, "kind": "collision", "other": b,
                        "x": float(x[i]), "y": float(y[i]), "range_yd": float(np.hypot(x[i] - x[j], y[i] - y[j]))})

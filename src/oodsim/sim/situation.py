@@ -115,7 +115,8 @@ class OODInputs:
 
     def __init__(self, fleet: Fleet):
         self.fleet = fleet
-        self._ids: tuple | None = None
+        self._ids: tuple = ()
+        self._ids_src = None
         self._sym_sig = None
         self._ship_sym: list = []
         self._contact_sig = None
@@ -124,34 +125,33 @@ class OODInputs:
 
     def ships(self, pic: dict | None = None) -> Frame:
         f, s = self.fleet, self.fleet.state
-        n_local = len(f)
-        has_goal = np.isfinite(f.goal_x)
         if pic is None:
-            cols = (s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.max_speed, f.length,
-                    f.tactical_diameter, f.goal_x, f.goal_y)
-            ids, classes, ood = f.ids, f.classes, f.ood
-        else:  # remote ships after ours: no OOD of ours, no goal, guessed dimensions
-            n = len(pic["ids"]) - n_local
-            pad = lambda v, fill: np.concatenate([v, np.full(n, fill)])  # noqa: E731
-            mean = lambda v: float(np.mean(v)) if len(v) else 0.0  # noqa: E731
-            cols = (pic["x"], pic["y"], pic["heading"], units.kts_to_yds(pic["speed"]),
-                    np.concatenate([s.ordered_heading, pic["heading"][n_local:]]),
-                    np.concatenate([s.ordered_speed, pic["speed"][n_local:]]),
-                    pad(f.max_speed, mean(f.max_speed)), pic["length"], pad(f.tactical_diameter, mean(f.tactical_diameter)),
-                    pad(f.goal_x, np.nan), pad(f.goal_y, np.nan))
-            ids, classes = pic["ids"], list(f.classes) + ["OTHER"] * n
-            ood, has_goal = pad(f.ood, False).astype(bool), pad(has_goal, False).astype(bool)
-        if self._ids is None or len(self._ids) != len(ids) or list(self._ids) != list(ids):
-            self._ids = tuple(ids)
-        sym_sig = (self._ids, has_goal.tobytes())
+            num = _ship_rows(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.max_speed, f.length,
+                             f.tactical_diameter, f.goal_x, f.goal_y, np.empty((len(f), len(SHIP.num_slots))))
+            return self._ship_frame(f.ids, f.classes, f.ood, np.isfinite(f.goal_x), num)
+        n_local = len(f)  # remote ships after ours: no OOD of ours, no goal, guessed dimensions
+        n = len(pic["ids"]) - n_local
+        pad = lambda v, fill: np.concatenate([v, np.full(n, fill)])  # noqa: E731
+        mean = lambda v: float(np.mean(v)) if len(v) else 0.0  # noqa: E731
+        num = _ship_rows(pic["x"], pic["y"], pic["heading"], units.kts_to_yds(pic["speed"]),
+                         np.concatenate([s.ordered_heading, pic["heading"][n_local:]]),
+                         np.concatenate([s.ordered_speed, pic["speed"][n_local:]]),
+                         pad(f.max_speed, mean(f.max_speed)), np.asarray(pic["length"], dtype=float),
+                         pad(f.tactical_diameter, mean(f.tactical_diameter)), pad(f.goal_x, np.nan),
+                         pad(f.goal_y, np.nan), np.empty((len(pic["ids"]), len(SHIP.num_slots))))
+        return self._ship_frame(pic["ids"], list(f.classes) + ["OTHER"] * n, pad(f.ood, False).astype(bool),
+                                pad(np.isfinite(f.goal_x), False).astype(bool), num)
+
+    def _ship_frame(self, ids, classes, ood, has_goal, num) -> Frame:
+        if ids is not self._ids_src or len(ids) != len(self._ids):
+            self._ids_src, self._ids = ids, tuple(ids)
+            self._sym_sig = None
+        sym_sig = has_goal.tobytes()
         if sym_sig != self._sym_sig:
             self._sym_sig = sym_sig
             self._ship_sym = [(str(c), "yes" if g else "no") for c, g in zip(classes, has_goal.tolist())]
-        num = _ship_rows(*[np.ascontiguousarray(c, dtype=float) for c in cols],
-                         np.empty((len(ids), len(SHIP.num_slots))))
         idt = self._ids
-        return Frame(idt, lambda: [(i,) for i in idt], clean(num), self._ship_sym, np.arange(len(idt)),
-                     np.asarray(ood, dtype=bool))
+        return Frame(idt, lambda: [(i,) for i in idt], clean(num), self._ship_sym, None, ood)
 
     def contacts(self, con: ContactTable, ships: Frame, heading: np.ndarray, speed_kts: np.ndarray) -> Frame | None:
         if len(con) == 0:
