@@ -1,5 +1,8 @@
 """COLREG rules (collision.clp): each test builds a situation, runs the engine, asserts the order."""
 
+import json
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -170,3 +173,78 @@ def test_equal_threats_do_not_flip_flop():
     # next cycles: the same picture gives no new order (ties between B and C broken the same way)
     for k in range(1, 6):
         assert eng.decide(0.1 * k, s, c) == []
+
+
+def test_give_way_keeps_the_avoiding_course_while_resuming_would_recreate_the_risk():
+    # A (goal far ahead, 15 kt) overtakes B (7 kt) who is on her goal line; A keeps clear on her
+    # starboard side.  Past the CPA on the avoiding course, heading back for the goal would cross
+    # B's bow again (imazu-17: three overtaking turns for the same ship): A keeps the avoiding
+    # course until the goal bearing passes B at least clear-range off, then resumes once.
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 0], [0, 5400], [0, 0], [15, 7], has_goal=[True, False],
+              goal_x=[0.0, 0.0], goal_y=[40000.0, 0.0], ood=[True, False])
+    log, sep = run(eng, s, 3000, fixed=("B",))
+    firsts = [o.rules[0] for _, o in log]
+    # one avoiding turn, then one turn back for the goal (resume or transit), no second encounter
+    assert firsts[0] == "colreg-overtaking-detect" and len(firsts) == 2, [(t, o.why) for t, o in log]
+    assert firsts[1] in ("colreg-encounter-past-clear", "transit-goal-steer")
+    assert sep > 2000.0
+
+
+def test_give_way_encounter_past_cpa_is_not_cleared_into_a_new_risk(eng):
+    # Rule-level: A on her avoiding course 030 is past the CPA with B (opening, 2,691 yd), but
+    # the goal bears 000 and steering it at 15 kt would pass B 2,000 yd off in under 7 minutes.
+    s = ships(["A", "B"], [0, 0], [0, 4000], [0, 0], [15, 7], has_goal=[True, False],
+              goal_x=[0.0, 0.0], goal_y=[40000.0, 0.0], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s))
+    assert o[0].rules[0] == "colreg-overtaking-detect" and o[0].heading == pytest.approx(30.0)
+    s2 = ships(["A", "B"], [0, -2000], [0, 1800], [30, 0], [15, 7], has_goal=[True, False],
+               goal_x=[0.0, 0.0], goal_y=[40000.0, 0.0], ood=[True, False])
+    s2["ordered_heading"][0] = 30.0
+    c = contacts(s2)
+    assert c["tcpa"][0] < 0 and c["range"][0] > 2500.0
+    assert eng.decide(1.0, s2, c) == []  # keeps 030: no resume
+    assert [f for f in eng.facts("encounter") if "(state active)" in f]
+    # B far astern of the goal line: the goal bearing opens from her, the encounter is over
+    s3 = ships(["A", "B"], [2000, 0], [6000, 1800], [30, 0], [15, 7], has_goal=[True, False],
+               goal_x=[0.0, 0.0], goal_y=[40000.0, 0.0], ood=[True, False])
+    s3["ordered_heading"][0] = 30.0
+    r = eng.decide(2.0, s3, contacts(s3))
+    assert not eng.facts("encounter")
+    assert r and r[0].rules[-1] in ("colreg-resume-goal", "transit-goal-steer")  # back to the goal
+    assert r[0].heading == pytest.approx(356.6, abs=0.1) and r[0].speed == 15.0
+
+
+def test_imazu_17_end_to_end_passes(oodsim_cmd, tmp_path):
+    # The case that met the slow overtaken TS1 again near the goal (547 yd, goal not reached):
+    # with one overtaking manoeuvre kept until clear she reaches the goal well clear of all three.
+    p = subprocess.run(oodsim_cmd + ["eval", "imazu", "--cases", "17", "--processes", "1", "--quiet",
+                                     "--out", str(tmp_path / "im")], capture_output=True, text=True, timeout=240)
+    assert p.returncode == 0, p.stderr
+    row = json.loads(p.stdout.strip().splitlines()[-1])["cases"][0]
+    assert row["pass"], row
+    assert row["min_distance_yd"] >= 1000.0 and row["arrived"] and row["collisions"] == 0
+    assert row["first_change_dir"] == "starboard"
+
+
+def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
+    # A, stand-on, has acted alone (+60 to 060) for B crossing from her port side at the same
+    # speed and B does not give way.  With B forward of the beam and CPA still small A alters more;
+    # once B is abaft the beam a further turn only brings her astern on a parallel course (imazu-11
+    # and -16 ran 1-2 hours beside such a ship; imazu-17, slower, was overtaken 547 yd off): no more.
+    def acted(rel):
+        eng = OODEngine("open", params={"tcpa_stand_on": 900.0})
+        s = ships(["A", "B"], [0, -5000], [0, 5000], [0, 90], [15, 15], ood=[True, False])
+        assert eng.decide(0.0, s, contacts(s)) == []
+        act = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
+        assert act[0].heading == pytest.approx(60.0) and "colreg-stand-on-act-starboard" in act[0].rules
+        tb = np.radians(60.0 + rel)  # B at this relative bearing, 3,500 yd, still closing
+        s = ships(["A", "B"], [0, 3500 * np.sin(tb)], [0, 3500 * np.cos(tb)], [60, 90], [15, 15],
+                  ood=[True, False])
+        c = contacts(s)
+        assert c["cpa"][0] < 2000.0 and c["tcpa"][0] >= 0.0
+        return eng.decide(91.0, s, c)
+
+    more = acted(300.0)  # forward of the port beam: alter alter-step more
+    assert more[0].heading == pytest.approx(75.0) and "colreg-give-way-alter-more" in more[0].rules
+    assert acted(255.0) == []  # abaft the beam: hold 060

@@ -169,12 +169,16 @@
 
 (defrule colreg-give-way-alter-more
   "Rule 8: the turn is done but CPA is still under cpa-risk and closing: alter alter-step more
-   to starboard (up to alter-max from the base course)."
+   to starboard (up to alter-max from the base course) -- while the other is forward of the beam.
+   Once she is abaft the beam a further turn away only brings her astern onto a parallel course
+   (a stand-on vessel acting alone ran ahead of a vessel from her port quarter at the same or a
+   higher speed: the encounter dragged on for an hour, or she was overtaken close aboard)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs)
                    (alter ?a&:(and (>= ?a 0.0) (< ?a ?*alter-max*))) (rules $?r))
   (ship (id ?o) (heading ?h&:(< (abs (angle-diff ?crs ?h)) ?*turn-settle*)))
-  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(>= ?tc 0.0)))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(>= ?tc 0.0))
+           (rel-bearing ?rb&:(or (<= ?rb 90.0) (>= ?rb 270.0))))
   =>
   (bind ?step (min ?*alter-step* (- ?*alter-max* ?a)))
   (modify ?e (course (norm360 (+ ?crs ?step))) (alter (+ ?a ?step))
@@ -192,11 +196,28 @@
   (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-close-quarters-slow))))
 
 ;;; ---------------------------------------------------------------- end of an encounter
+(deffunction resume-clears "TRUE if own ship steering ?h at ?s kt (the course she would resume)
+  would pass the contact at least clear-range off, or is opening from her (TCPA < 0), or the CPA is
+  tcpa-act or more away."
+  (?rg ?tb ?xh ?xs ?h ?s)
+  (bind ?r (cpa-at ?rg ?tb ?xh ?xs ?h ?s))
+  (or (>= (nth$ 1 ?r) ?*clear-range*) (< (nth$ 2 ?r) 0.0) (>= (nth$ 2 ?r) ?*tcpa-act*)))
+
 (defrule colreg-encounter-past-clear
-  "Past CPA (TCPA < 0) and beyond clear-range: the encounter is over."
+  "Past CPA (TCPA < 0) and beyond clear-range: the encounter is over -- for the give-way vessel
+   only when the course she would resume (the goal bearing, else the base course, at the base
+   speed) passes the other at least clear-range off or opens from her; until then she keeps the
+   avoiding course (Rules 8 d, 16: keep well clear until finally past and clear) instead of turning
+   back across the vessel she is keeping out of the way of.  A stand-on vessel (holding, or having
+   acted alone under Rule 17 a ii) is clear as soon as the CPA is past: keeping clear of her course
+   and speed is the other's duty (Rule 17 d)."
   (declare (salience (+ ?*assess* 10)))
-  ?e <- (encounter (own ?o) (other ?c) (state active))
-  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0)) (range ?r&:(> ?r ?*clear-range*)))
+  ?e <- (encounter (own ?o) (other ?c) (state active) (role ?role) (base-heading ?bh) (base-speed ?bs))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0)) (range ?r&:(> ?r ?*clear-range*))
+           (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (ship (id ?o) (has-goal ?g) (goal-bearing ?gb))
+  (test (or (eq ?role stand-on)
+            (resume-clears ?r ?tb ?xh ?xs (if (eq ?g yes) then ?gb else ?bh) ?bs)))
   =>
   (modify ?e (state clear)))
 

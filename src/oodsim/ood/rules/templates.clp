@@ -187,6 +187,14 @@
 (deftemplate arrived "Own ship reached this goal."
   (slot own (type SYMBOL)) (slot goal-x (type FLOAT)) (slot goal-y (type FLOAT)))
 
+(deftemplate slow-risk "Slowing to goal-slow-speed near the goal would bring this contact into risk of
+  collision, closer than at the present speed (logical): keep the speed for now (transit.clp)."
+  (slot own (type SYMBOL))
+  (slot other (type SYMBOL))
+  (slot cpa (type FLOAT))                     ; yd: CPA at goal-slow-speed on the goal bearing
+  (slot tcpa (type FLOAT))                    ; s: its TCPA
+  (slot cpa-now (type FLOAT)))                ; yd: CPA at the present ordered speed, same heading
+
 ;;; ---------------------------------------------------------------- orders out
 (deftemplate intent "A concern that wants the helm (logical); the highest level per ship wins."
   (slot own (type SYMBOL))
@@ -342,6 +350,28 @@
 (defglobal
   ?*air* = 500          ; helicopter task and missile guidance intents (air entities only)
   ?*kt-yds* = 0.56261)  ; yd/s in one knot (1852 m / 0.9144 m / 3600 s): not tunable
+
+;;; ---------------------------------------------------------------- what-if geometry (ship rules)
+;;; The contact slots give CPA and TCPA on the present courses and speeds (Python); these give them
+;;; for a course and speed own ship might take (a resumed course, a slower speed), from the same
+;;; contact slots.  Used by collision.clp and transit.clp.
+(deffunction cpa-at "CPA (yd) and TCPA (s) of a contact at range ?rg and true bearing ?tb, heading ?xh
+  at ?xs kt, if own ship steered ?h at ?s kt: (create$ cpa tcpa).  Straight-line relative motion, as
+  Python's contact slots (TCPA 0 without relative motion)."
+  (?rg ?tb ?xh ?xs ?h ?s)
+  (bind ?dx (* ?rg (sin (deg-rad ?tb))))
+  (bind ?dy (* ?rg (cos (deg-rad ?tb))))
+  (bind ?vx (* ?*kt-yds* (- (* ?xs (sin (deg-rad ?xh))) (* ?s (sin (deg-rad ?h))))))
+  (bind ?vy (* ?*kt-yds* (- (* ?xs (cos (deg-rad ?xh))) (* ?s (cos (deg-rad ?h))))))
+  (bind ?v2 (+ (* ?vx ?vx) (* ?vy ?vy)))
+  (bind ?t (if (> ?v2 1.0e-9) then (/ (- 0.0 (+ (* ?dx ?vx) (* ?dy ?vy))) ?v2) else 0.0))
+  (bind ?cx (+ ?dx (* ?vx ?t)))
+  (bind ?cy (+ ?dy (* ?vy ?t)))
+  (create$ (sqrt (+ (* ?cx ?cx) (* ?cy ?cy))) ?t))
+
+(deffunction risk-at "TRUE if CPA ?cpa (yd) and TCPA ?tc (s) are a risk of collision (as colreg-contact-risk-flag)."
+  (?cpa ?tc)
+  (and (< ?cpa ?*cpa-risk*) (>= ?tc 0.0) (< ?tc ?*tcpa-act*)))
 
 (defglobal
   ?*box-margin* = 1500.0        ; yd: depth of the ships' eight edge boxes inside the area

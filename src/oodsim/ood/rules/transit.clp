@@ -1,6 +1,13 @@
 ;;; transit.clp -- the mission (open water): steer for the goal, slow down near it, stop there.
 ;;; Lowest priority (?*transit*): any other concern outranks it.
 
+(deffunction slowing-closes "TRUE if slowing from ?os to goal-slow-speed on heading ?h brings the
+  contact into risk of collision, with a CPA smaller than at ?os."
+  (?rg ?tb ?xh ?xs ?h ?os)
+  (bind ?slow (cpa-at ?rg ?tb ?xh ?xs ?h ?*goal-slow-speed*))
+  (and (risk-at (nth$ 1 ?slow) (nth$ 2 ?slow))
+       (< (nth$ 1 ?slow) (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?os)))))
+
 (defrule transit-goal-steer
   "Far from the goal: steer its true bearing at the ordered speed."
   (declare (salience ?*transit*))
@@ -13,13 +20,48 @@
                   (why (format nil "transit: goal bears %s, %s yd → steer %s"
                                (fmt-deg ?gb) (fmt-yd ?gr) (fmt-deg ?gb))))))
 
-(defrule transit-goal-near-slow
-  "Inside goal-slow-range: keep steering for the goal at no more than goal-slow-speed."
+(defrule transit-goal-slow-risk-flag
+  "Inside goal-slow-range, not yet slowed: at goal-slow-speed on the goal bearing this contact would
+   come into risk of collision (CPA under cpa-risk, TCPA in [0, tcpa-act)), closer than at the
+   present speed -- slowing down across the bow of a crossing vessel makes the close-quarters
+   situation that keeping the speed avoids (Rules 7, 8 a, 17 a i)."
+  (declare (salience ?*assess*))
+  (logical (ship (id ?o) (has-goal yes) (ordered-speed ?os&:(> ?os ?*goal-slow-speed*))
+                 (goal-bearing ?gb) (goal-range ?gr&:(< ?gr ?*goal-slow-range*)))
+           (contact (own ?o) (other ?c) (range ?rg&:(< ?rg ?*act-range*)) (true-bearing ?tb)
+                    (other-heading ?xh) (other-speed ?xs)))
+  (test (slowing-closes ?rg ?tb ?xh ?xs ?gb ?os))
+  =>
+  (bind ?slow (cpa-at ?rg ?tb ?xh ?xs ?gb ?*goal-slow-speed*))
+  (assert (slow-risk (own ?o) (other ?c) (cpa (nth$ 1 ?slow)) (tcpa (nth$ 2 ?slow))
+                     (cpa-now (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?gb ?os))))))
+
+(defrule transit-goal-near-keep-speed
+  "Inside goal-slow-range, but slowing would bring a contact into risk (slow-risk): keep steering
+   for the goal at the ordered speed; slow down once it no longer does (or at the goal)."
   (declare (salience ?*transit*))
   (logical (ship (id ?o) (has-goal yes) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os)
                  (goal-x ?gx) (goal-y ?gy) (goal-bearing ?gb)
                  (goal-range ?gr&:(< ?gr ?*goal-slow-range*)))
-           (not (arrived (own ?o) (goal-x ?gx) (goal-y ?gy))))
+           (not (arrived (own ?o) (goal-x ?gx) (goal-y ?gy)))
+           (slow-risk (own ?o) (other ?c) (cpa ?cpa) (tcpa ?tc) (cpa-now ?cn)))
+  =>
+  (assert (intent (own ?o) (level ?*transit*) (rank ?cpa) (heading (steer-or-keep ?h ?oh ?gb))
+                  (rules transit-goal-slow-risk-flag transit-goal-near-keep-speed)
+                  (why (format nil "transit: goal bears %s, %s yd → steer %s, keep %s kt: slowing to %s kt would bring %s to CPA %s yd in %s min (%s yd at %s kt)"
+                               (fmt-deg ?gb) (fmt-yd ?gr) (fmt-deg ?gb) (fmt-kt ?os)
+                               (fmt-kt ?*goal-slow-speed*) ?c (fmt-yd ?cpa) (fmt-min ?tc)
+                               (fmt-yd ?cn) (fmt-kt ?os))))))
+
+(defrule transit-goal-near-slow
+  "Inside goal-slow-range: keep steering for the goal at no more than goal-slow-speed (unless
+   slowing would bring a contact into risk: transit-goal-near-keep-speed)."
+  (declare (salience ?*transit*))
+  (logical (ship (id ?o) (has-goal yes) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os)
+                 (goal-x ?gx) (goal-y ?gy) (goal-bearing ?gb)
+                 (goal-range ?gr&:(< ?gr ?*goal-slow-range*)))
+           (not (arrived (own ?o) (goal-x ?gx) (goal-y ?gy)))
+           (not (slow-risk (own ?o))))
   =>
   (bind ?s (min ?os ?*goal-slow-speed*))
   (assert (intent (own ?o) (level ?*transit*) (heading (steer-or-keep ?h ?oh ?gb)) (speed ?s)
