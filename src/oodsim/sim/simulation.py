@@ -186,9 +186,10 @@ class Simulation:
             return
         pic, n_remote = self.surface_picture()
         ships, contacts, shore_f, zones_f = self.inputs.frames(con, shore, zones, pic if n_remote else None)
-        orders = self.engine.decide(self.t, ships, contacts, shore_f, zones_f, commands=commands,
-                                    **self.air_inputs())
-        self.air.apply(self, self.engine.air_orders, self.engine.launches)
+        air = self.air_inputs() if len(self.air) or self.scenario.world == "box" else {}
+        orders = self.engine.decide(self.t, ships, contacts, shore_f, zones_f, commands=commands, **air)
+        if self.engine.air_orders or self.engine.launches:
+            self.air.apply(self, self.engine.air_orders, self.engine.launches)
         for n in self.engine.notices:
             self.stats.refused += n["kind"] == "refused"
             self.emit({"t": round(self.t, 3), **n})
