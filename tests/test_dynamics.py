@@ -1,6 +1,7 @@
 """Ship dynamics against analytic solutions: Nomoto step response, exact hold, helmsman, propulsion."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -133,6 +134,25 @@ def test_speed_closed_form_matches_numerical_integration(u0, thrust):
     u_ref, d_ref = _rk4_speed(u0, thrust, drag, 60.0)
     assert u1[0] == pytest.approx(u_ref, abs=1e-4)
     assert d1[0] == pytest.approx(d_ref, abs=0.05)
+
+
+TERMINAL = np.sqrt(0.025 / (0.22 / 18.0**2))  # yd/s, where thrust 0.025 meets that drag
+
+
+@pytest.mark.parametrize("u0,thrust", [(TERMINAL * (1 - 1e-9), 0.025), (TERMINAL * (1 + 1e-9), 0.025),
+                                       (8.0, -1e-10), (8.0, -0.02), (2.0, 0.05)])
+def test_speed_solution_does_not_depend_on_the_step_size(u0, thrust):
+    # the closed form is the exact flow of u' = thrust - drag u|u|: 100 s in one step or in 10,000 steps agree to
+    # rounding, also a hair off the terminal speed and coasting down against a trace of astern thrust (an
+    # ill-conditioned evaluation there drifts by 4e-8 yd/s and 1e-5 yd over these 100 s)
+    drag = 0.22 / 18.0**2
+    u1, d1 = propagate_speed(np.array([u0]), np.array([thrust]), np.array([drag]), 100.0)
+    u, dists = np.array([u0]), []
+    for _ in range(10000):
+        u, d = propagate_speed(u, np.array([thrust]), np.array([drag]), 0.01)
+        dists.append(d[0])
+    assert u1[0] == pytest.approx(u[0], abs=1e-11)
+    assert d1[0] == pytest.approx(math.fsum(dists), abs=1e-9)
 
 
 def test_crash_stop_reverses_and_backs_astern():

@@ -1,9 +1,12 @@
-"""Vectorised surface-ship dynamics: helmsman, Nomoto-Norrbin turning, propulsion, roll, drift.
+"""Surface-ship dynamics: helmsman, Nomoto-Norrbin turning, propulsion, roll, drift.
 
-All functions work on numpy arrays over N ships; no per-ship Python loop inside a step.
-Every state change over a step of length h is integrated in closed form with the controls held
-over the step (zero-order hold; the rudder and its steady turn rate vary linearly over the step,
-first-order hold), so a trajectory does not depend on the step rate.
+`step` is one compiled kernel (numba) looping over the N ships in scalar arithmetic: a fleet of three
+costs a few microseconds a step, not a numpy call per term.  Every state change over a step of length
+h is integrated in closed form with the controls held over the step (zero-order hold; the rudder and
+its steady turn rate vary linearly over the step, first-order hold), so a trajectory does not depend
+on the step rate.  The per-ship pieces (`_helm`, `_lee`, `_norrbin`, `_propagate_speed`, ...) are
+scalar compiled functions; the array helpers other code uses (`helmsman`, `lee_helmsman`,
+`norrbin_steady_rate`, `propagate_speed`) loop the same functions, so there is one implementation.
 
 Models (seed thesis ch. V structure, made dimensionally consistent):
   helmsman   delta_c = clip(k1 * dpsi - k2 * r, +-limit), dpsi the short way round
@@ -22,28 +25,283 @@ Models (seed thesis ch. V structure, made dimensionally consistent):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from .. import units
 from ..shipclass import ShipClass
 
 U_MIN_YDS = 0.05  # below this the speed-scaled Nomoto constants are evaluated at U_MIN
 
+# numba freezes these globals into the compiled code; its on-disk cache (__pycache__) is keyed on this
+# file alone, so after changing one of the units constants delete the cached *.nbi/*.nbc files
+_DEG = 180.0 / math.pi  # rad -> deg (as np.degrees)
+_RAD = math.pi / 180.0  # deg -> rad (as np.radians)
+_KNOT_IN_YDS = units.KNOT_IN_YDS
+_M_PER_YD = units.METRES_PER_YARD
+_G_MS2 = units.G_MS2
+
+
+# -- scalar pieces (compiled) ---------------------------------------------------------------------
+@njit(cache=True)
+def _clip(x, lo, hi):
+    """np.clip for one number (NaN passes through)."""
+    if x < lo:
+        x = lo
+    if x > hi:
+        x = hi
+    return x
+
+
+@njit(cache=True)
+def _norm360(deg):
+    """Degrees to [0, 360) (as units.norm360)."""
+    out = deg % 360.0
+    return 0.0 if out >= 360.0 else out
+
+
+@njit(cache=True)
+def _norm180(deg):
+    """Degrees to [-180, 180): the signed short-way difference (as units.norm180)."""
+    return (deg + 180.0) % 360.0 - 180.0
+
+
+@njit(cache=True)
+def _norrbin(delta_rad, k_prime, alpha):
+    """Real root r' of alpha r'^3 + r' = K' delta (stable hyperbolic form of Cardano's formula)."""
+    rhs = k_prime * delta_rad
+    if not alpha > 1e-12:
+        return rhs
+    # t^3 + p t + q = 0 with p = 1/alpha > 0, q = -rhs/alpha: t = 2 sqrt(p/3) sinh(asinh(-q/2 (3/p)^1.5 ... )/3)
+    p = 1.0 / alpha
+    amp = 2.0 * math.sqrt(p / 3.0)
+    arg = (3.0 * rhs / alpha) / (p * amp)
+    return amp * math.sinh(math.asinh(arg) / 3.0)
+
+
+@njit(cache=True)
+def _helm(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, helm_zeta, k_prime, t_prime,
+          length, rudder_hard):
+    """Rudder the helmsman orders: k1 * heading error (short way) - k2 * r, within the rudder limit.
+
+    k2 = (2 zeta sqrt(K' T' k1) - 1) L / (K' U) places the closed-loop heading response at damping
+    ratio zeta (from T s^2 + (1 + K k2) s + K k1 = 0 with K = K'U/L, T = T'L/U).  A rudder order
+    (not NaN) is held instead, within hard over.
+    """
+    if not math.isnan(rudder_order):
+        return _clip(rudder_order, -rudder_hard, rudder_hard)
+    speed = abs(u)
+    if speed < U_MIN_YDS:
+        speed = U_MIN_YDS
+    err = _norm180(ordered_heading - heading)
+    k2 = max(2.0 * helm_zeta * math.sqrt(k_prime * t_prime * k1) - 1.0, 0.0) * length / (k_prime * speed)
+    return _clip(k1 * err - k2 * r, -rudder_limit, rudder_limit)
+
+
+@njit(cache=True)
+def _lee(ordered_speed_kts, u, rpm_order, u_max, n_max, feedback_gain, astern_rpm):
+    """Shaft rpm ordered: seed feedback + feed-forward n = k (u - u_c) + k0, or an rpm order."""
+    if math.isnan(rpm_order):
+        u_c = ordered_speed_kts * _KNOT_IN_YDS
+        k0 = u_c * n_max / u_max
+        k = -feedback_gain * n_max / u_max
+        n_cmd = k * (u - u_c) + k0
+    else:
+        n_cmd = rpm_order
+    return _clip(n_cmd, -astern_rpm, n_max)
+
+
+@njit(cache=True)
+def _ramp_first_order(x0, w0, slope, tau, h):
+    """Exact solution of tau x' + x = w0 + slope t over [0, h]: returns (x(h), integral of x)."""
+    decay = math.exp(-h / tau)
+    c = x0 - w0 + slope * tau
+    x1 = w0 + slope * (h - tau) + c * decay
+    integral = w0 * h + slope * (0.5 * h * h - tau * h) + c * tau * (1.0 - decay)
+    return x1, integral
+
+
+@njit(cache=True)
+def _riccati_positive(u0, a, b, h):
+    """Exact u(h) and distance for u' = a - b u^2 from u0 >= 0 (b > 0), valid while u stays >= 0.
+
+    Returns (u1, dist, t_zero) where t_zero is when u reaches 0 (inf if it does not in (0, h]).
+    The solutions are evaluated through the addition theorems of tanh and tan: no inverse function of a
+    ratio near 1 (atanh(u0/u_inf) at the terminal speed) and no difference of large logarithms, which
+    would turn a rounding error into 1e-11 yd/s a step.
+    """
+    if a > 1e-12:
+        # a > 0: approach u_inf = sqrt(a/b) by tanh (below) or coth (above), k = sqrt(a b):
+        # u = u_inf tanh(k t + atanh(u0/u_inf)), or coth(k t + acoth(u0/u_inf)); with x = u0/u_inf and
+        # T = tanh(k h) both are u(h) = u_inf (T + x) / (1 + x T), distance log(cosh kh + x sinh kh) / b
+        u_inf = math.sqrt(a / b)
+        kh = math.sqrt(a * b) * h
+        x = u0 / u_inf
+        t = math.tanh(kh)
+        if kh < 20.0:
+            sh = math.sinh(0.5 * kh)
+            dist = math.log1p(2.0 * sh * sh + x * math.sinh(kh)) / b  # cosh kh - 1 = 2 sinh^2(kh/2)
+        else:
+            dist = (kh + math.log(0.5 * ((1.0 + x) + (1.0 - x) * math.exp(-2.0 * kh)))) / b
+        return u_inf * (t + x) / (1.0 + x * t), dist, math.inf
+    if a < -1e-12:
+        # a < 0: decelerate through u = s tan(c - k t), s = sqrt(-a/b), k = sqrt(-a b), c = atan(u0/s),
+        # stopped at t_zero = c/k.  Before it, with x = u0/s and T = tan(k h): u(h) = s (x - T) / (1 + x T),
+        # distance log(cos kh + x sin kh) / b; by the stop the distance is log(1 / cos c) / b
+        s = math.sqrt(-a / b)
+        k = math.sqrt(-a * b)
+        x = u0 / s
+        tz = math.atan(x) / k
+        if tz <= h:
+            return 0.0, 0.5 * math.log1p(x * x) / b, tz
+        kh = k * h
+        t = math.tan(kh)
+        sh = math.sin(0.5 * kh)
+        return s * (x - t) / (1.0 + x * t), math.log1p(x * math.sin(kh) - 2.0 * sh * sh) / b, math.inf
+    # a == 0: u = u0 / (1 + b u0 t)
+    return u0 / (1.0 + b * u0 * h), math.log1p(b * u0 * h) / b, math.inf
+
+
+@njit(cache=True)
+def _propagate_speed(u0, thrust, drag, h):
+    """Exact signed speed and distance over h for u' = thrust - drag u|u| (thrust, drag held).
+
+    At most one change of direction can happen in a step; after it the ship accelerates the other way.
+    """
+    if u0 > 0:
+        sgn = 1.0
+    elif u0 < 0:
+        sgn = -1.0
+    else:
+        sgn = 1.0 if thrust >= 0 else -1.0
+    # in the frame where speed is non-negative: v' = sgn*thrust - drag v^2
+    v1, d1, tz = _riccati_positive(sgn * u0, sgn * thrust, drag, h)
+    rest = h - tz if math.isfinite(tz) else 0.0
+    if rest > 0:  # stopped within the step: the rest of it the other way from rest
+        v2, d2, _ = _riccati_positive(0.0, -sgn * thrust, drag, rest)
+        return -sgn * v2, sgn * d1 - sgn * d2
+    return sgn * v1, sgn * d1
+
+
+@njit(cache=True)
+def _roll_step(phi0, phidot0, phi_ss, omega, zeta, h):
+    """Exact step of phi'' + 2 zeta w phi' + w^2 (phi - phi_ss) = 0 (underdamped, zeta < 1)."""
+    wd = omega * math.sqrt(1.0 - zeta * zeta)
+    e0 = phi0 - phi_ss
+    decay = math.exp(-zeta * omega * h)
+    cs, sn = math.cos(wd * h), math.sin(wd * h)
+    e1 = decay * (e0 * cs + (phidot0 + zeta * omega * e0) / wd * sn)
+    edot1 = decay * (phidot0 * cs - (omega * omega * e0 + zeta * omega * phidot0) / wd * sn)
+    return phi_ss + e1, edot1
+
+
+@njit(cache=True)
+def _step_kernel(h, x, y, heading, course, r, u, n, rudder, roll, roll_rate, ordered_heading, ordered_speed,
+                 rudder_order, rudder_limit, rpm_order, length, k_prime, t_prime, alpha, drift_coeff,
+                 speed_loss_coeff, rudder_hard, rudder_rate, k1, helm_zeta, u_max, n_max, accel_max,
+                 feedback_gain, astern_thrust, astern_rpm, shaft_rate, roll_omega, roll_zeta, heel_arm):
+    """Advance every ship by h seconds in place (see `step`; state then parameter arrays of FleetState
+    and FleetParams)."""
+    for i in range(x.shape[0]):
+        L = length[i]
+        r0, u0, n0, rudder0, course0 = r[i], u[i], n[i], rudder[i], course[i]
+        speed0 = abs(u0)
+        if speed0 < U_MIN_YDS:
+            speed0 = U_MIN_YDS
+        direction = -1.0 if u0 < 0 else 1.0
+
+        # rudder: helmsman's order through a rate-limited steering gear (linear in time over the step)
+        rudder_cmd = _helm(ordered_heading[i], heading[i], r0, u0, rudder_order[i], rudder_limit[i], k1[i],
+                           helm_zeta[i], k_prime[i], t_prime[i], L, rudder_hard[i])
+        rudder1 = rudder0 + _clip(rudder_cmd - rudder0, -rudder_rate[i] * h, rudder_rate[i] * h)
+
+        # turning: first-order Nomoto toward the Norrbin steady rate, input linear over the step
+        to_rate = (speed0 / L) * _DEG * direction  # r' (rad) -> r (deg/s)
+        w0 = _norrbin(rudder0 * _RAD, k_prime[i], alpha[i]) * to_rate
+        w1 = _norrbin(rudder1 * _RAD, k_prime[i], alpha[i]) * to_rate
+        tau = t_prime[i] * L / speed0
+        r1, dpsi = _ramp_first_order(r0, w0, (w1 - w0) / h, tau, h)
+
+        # propulsion: shaft rpm rate-limited toward the lee helmsman's order; thrust and drag held
+        n_cmd = _lee(ordered_speed[i], u0, rpm_order[i], u_max[i], n_max[i], feedback_gain[i], astern_rpm[i])
+        n1 = n0 + _clip(n_cmd - n0, -shaft_rate[i] * h, shaft_rate[i] * h)
+        nu = 0.5 * (n0 + n1) / n_max[i]
+        thrust = accel_max[i] * nu * abs(nu) * (astern_thrust[i] if nu < 0 else 1.0)
+        r_nd = (0.5 * (r0 + r1)) * _RAD * L / speed0  # r' = r L / U
+        drag = accel_max[i] / u_max[i] ** 2 * (1.0 + speed_loss_coeff[i] * r_nd * r_nd)
+        u1, dist = _propagate_speed(u0, thrust, drag, h)
+
+        # drift and track: course = heading - beta; the path is an arc between the step's end courses
+        heading1 = heading[i] + dpsi
+        speed1 = abs(u1)
+        if speed1 < U_MIN_YDS:
+            speed1 = U_MIN_YDS
+        r_nd1 = r1 * _RAD * L / speed1
+        beta1 = _clip(drift_coeff[i] * r_nd1, -0.5, 0.5) * _DEG * (-1.0 if u1 < 0 else 1.0)
+        course1 = heading1 - beta1
+        dchi = _norm180(course1 - course0)
+        mid = (course0 + 0.5 * dchi) * _RAD
+        half = 0.5 * dchi * _RAD
+        chord = dist * (math.sin(half) / half if half != 0.0 else 1.0)  # arc length -> chord: sin(d/2)/(d/2)
+        x[i] += chord * math.sin(mid)
+        y[i] += chord * math.cos(mid)
+
+        # roll toward the steady heel of the turn
+        accel_c = u1 * _M_PER_YD * (r1 * _RAD)  # centripetal acceleration U r, m/s^2
+        phi_ss = -(math.atan(accel_c * heel_arm[i] / _G_MS2) * _DEG)
+        roll[i], roll_rate[i] = _roll_step(roll[i], roll_rate[i], phi_ss, roll_omega[i], roll_zeta[i], h)
+
+        heading[i] = _norm360(heading1)
+        course[i] = _norm360(course1)
+        r[i] = r1
+        u[i] = u1
+        n[i] = n1
+        rudder[i] = rudder1
+
+
+# -- array loops behind the public helpers ----------------------------------------------------------
+@njit(cache=True)
+def _norrbin_loop(delta_rad, k_prime, alpha, out):
+    for i in range(out.shape[0]):
+        out[i] = _norrbin(delta_rad[i], k_prime[i], alpha[i])
+
+
+@njit(cache=True)
+def _helm_loop(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, helm_zeta, k_prime, t_prime,
+               length, rudder_hard, out):
+    for i in range(out.shape[0]):
+        out[i] = _helm(ordered_heading[i], heading[i], r[i], u[i], rudder_order[i], rudder_limit[i], k1[i],
+                       helm_zeta[i], k_prime[i], t_prime[i], length[i], rudder_hard[i])
+
+
+@njit(cache=True)
+def _lee_loop(ordered_speed, u, rpm_order, u_max, n_max, feedback_gain, astern_rpm, out):
+    for i in range(out.shape[0]):
+        out[i] = _lee(ordered_speed[i], u[i], rpm_order[i], u_max[i], n_max[i], feedback_gain[i], astern_rpm[i])
+
+
+@njit(cache=True)
+def _speed_loop(u0, thrust, drag, h, u1, dist):
+    for i in range(u1.shape[0]):
+        u1[i], dist[i] = _propagate_speed(u0[i], thrust[i], drag[i], h)
+
+
+def _flat(*arrays):
+    """Broadcast to one shape; return it and 1-D float64 copies."""
+    arrays = [np.asarray(a, dtype=float) for a in arrays]
+    shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    return shape, [np.broadcast_to(a, shape).flatten() for a in arrays]
+
 
 def norrbin_steady_rate(delta_rad, k_prime, alpha):
-    """Real root r' of alpha r'^3 + r' = K' delta (stable hyperbolic form of Cardano's formula)."""
-    delta_rad = np.asarray(delta_rad, dtype=float)
-    alpha = np.asarray(alpha, dtype=float)
-    rhs = np.asarray(k_prime, dtype=float) * delta_rad
-    safe_alpha = np.where(alpha > 1e-12, alpha, 1.0)
-    # t^3 + p t + q = 0 with p = 1/alpha > 0, q = -rhs/alpha: t = 2 sqrt(p/3) sinh(asinh(-q/2 (3/p)^1.5 ... )/3)
-    p = 1.0 / safe_alpha
-    amp = 2.0 * np.sqrt(p / 3.0)
-    arg = (3.0 * rhs / safe_alpha) / (p * amp)
-    root = amp * np.sinh(np.arcsinh(arg) / 3.0)
-    return np.where(alpha > 1e-12, root, rhs)
+    """Real root r' of alpha r'^3 + r' = K' delta (broadcast over arrays; a 0-d array for scalars)."""
+    shape, (d, k, a) = _flat(delta_rad, k_prime, alpha)
+    out = np.empty(d.shape[0])
+    _norrbin_loop(d, k, a, out)
+    return out.reshape(shape)
 
 
 @dataclass
@@ -143,152 +401,41 @@ class FleetState:
 
 
 def helmsman(state: FleetState, p: FleetParams) -> np.ndarray:
-    """Rudder the helmsman orders: k1 * heading error (short way) - k2 * r, within the rudder limit.
-
-    k2 = (2 zeta sqrt(K' T' k1) - 1) L / (K' U) places the closed-loop heading response at damping
-    ratio zeta (from T s^2 + (1 + K k2) s + K k1 = 0 with K = K'U/L, T = T'L/U).
-    """
-    speed = np.maximum(np.abs(state.u), U_MIN_YDS)
-    err = units.heading_error(state.ordered_heading, state.heading)
-    k2 = np.maximum(2.0 * p.helm_zeta * np.sqrt(p.k_prime * p.t_prime * p.k1) - 1.0, 0.0) * p.length_yd / (
-        p.k_prime * speed)
-    steer = np.clip(p.k1 * err - k2 * state.r, -state.rudder_limit, state.rudder_limit)
-    held = np.clip(state.rudder_order, -p.rudder_hard, p.rudder_hard)
-    return np.where(np.isnan(state.rudder_order), steer, held)
+    """Rudder the helmsman orders for each ship (see `_helm`): steering or a held rudder order, deg."""
+    s = state
+    out = np.empty(len(s.heading))
+    _helm_loop(*(np.asarray(a, dtype=float) for a in (
+        s.ordered_heading, s.heading, s.r, s.u, s.rudder_order, s.rudder_limit, p.k1, p.helm_zeta, p.k_prime,
+        p.t_prime, p.length_yd, p.rudder_hard)), out)
+    return out
 
 
 def lee_helmsman(state: FleetState, p: FleetParams) -> np.ndarray:
-    """Shaft rpm ordered: seed feedback + feed-forward n = k (u - u_c) + k0, or an rpm order."""
-    u_c = units.kts_to_yds(state.ordered_speed)
-    k0 = u_c * p.n_max / p.u_max
-    k = -p.feedback_gain * p.n_max / p.u_max
-    n_cmd = np.where(np.isnan(state.rpm_order), k * (state.u - u_c) + k0, state.rpm_order)
-    return np.clip(n_cmd, -p.astern_rpm, p.n_max)
-
-
-def _ramp_first_order(x0, w0, slope, tau, h):
-    """Exact solution of tau x' + x = w0 + slope t over [0, h]: returns (x(h), integral of x)."""
-    decay = np.exp(-h / tau)
-    c = x0 - w0 + slope * tau
-    x1 = w0 + slope * (h - tau) + c * decay
-    integral = w0 * h + slope * (0.5 * h * h - tau * h) + c * tau * (1.0 - decay)
-    return x1, integral
-
-
-def _riccati_positive(u0, a, b, h):
-    """Exact u(h) and distance for u' = a - b u^2 from u0 >= 0 (b > 0), valid while u stays >= 0.
-
-    Returns (u1, dist, t_zero) where t_zero is when u reaches 0 (inf if it does not in (0, h]).
-    """
-    u1 = np.empty_like(u0)
-    dist = np.empty_like(u0)
-    t_zero = np.full_like(u0, np.inf)
-    with np.errstate(all="ignore"):
-        pos = a > 1e-12
-        neg = a < -1e-12
-        zer = ~(pos | neg)
-        # a > 0: approach u_inf = sqrt(a/b) by tanh (below) or coth (above)
-        u_inf = np.sqrt(np.where(pos, a, 1.0) / b)
-        k = np.sqrt(np.where(pos, a, 1.0) * b)
-        below = pos & (u0 < u_inf * (1 - 1e-12))
-        above = pos & (u0 > u_inf * (1 + 1e-12))
-        at = pos & ~below & ~above
-        c_b = np.arctanh(np.clip(u0 / u_inf, 0.0, 1 - 1e-15))
-        u1 = np.where(below, u_inf * np.tanh(k * h + c_b), u1)
-        dist = np.where(below, (np.logaddexp(k * h + c_b, -(k * h + c_b)) - np.logaddexp(c_b, -c_b)) / b, dist)
-        c_a = np.arctanh(np.clip(u_inf / np.where(above, u0, 2 * u_inf), 0.0, 1 - 1e-15))  # acoth(u0/u_inf)
-        arg = k * h + c_a
-        u1 = np.where(above, u_inf / np.tanh(arg), u1)
-        dist = np.where(above, (np.log(np.sinh(arg)) - np.log(np.sinh(c_a))) / b, dist)
-        u1 = np.where(at, u_inf, u1)
-        dist = np.where(at, u_inf * h, dist)
-        # a < 0: decelerate through u = s tan(c - k t), s = sqrt(-a/b), k = sqrt(-a b)
-        s = np.sqrt(np.where(neg, -a, 1.0) / b)
-        kn = np.sqrt(np.where(neg, -a, 1.0) * b)
-        c_n = np.arctan(u0 / s)
-        tz = c_n / kn
-        hh = np.minimum(h, tz)
-        u1 = np.where(neg, s * np.tan(c_n - kn * hh), u1)
-        dist = np.where(neg, np.log(np.cos(c_n - kn * hh) / np.cos(c_n)) / b, dist)
-        t_zero = np.where(neg & (tz <= h), tz, t_zero)
-        # a == 0: u = u0 / (1 + b u0 t)
-        u1 = np.where(zer, u0 / (1.0 + b * u0 * h), u1)
-        dist = np.where(zer, np.log1p(b * u0 * h) / b, dist)
-    return u1, dist, t_zero
+    """Shaft rpm ordered for each ship (see `_lee`): feedback + feed-forward, or an rpm order."""
+    s = state
+    out = np.empty(len(s.u))
+    _lee_loop(*(np.asarray(a, dtype=float) for a in (
+        s.ordered_speed, s.u, s.rpm_order, p.u_max, p.n_max, p.feedback_gain, p.astern_rpm)), out)
+    return out
 
 
 def propagate_speed(u0, thrust, drag, h):
-    """Exact signed speed and distance over h for u' = thrust - drag u|u| (thrust, drag held).
-
-    At most one change of direction can happen in a step; after it the ship accelerates the other way.
-    """
-    sgn = np.where(u0 > 0, 1.0, np.where(u0 < 0, -1.0, np.where(thrust >= 0, 1.0, -1.0)))
-    # in the frame where speed is non-negative: v' = sgn*thrust - drag v^2
-    v1, d1, tz = _riccati_positive(sgn * u0, sgn * thrust, drag, h)
-    rest = np.where(np.isfinite(tz), h - tz, 0.0)
-    flip = rest > 0
-    v2, d2, _ = _riccati_positive(np.zeros_like(u0), -sgn * thrust, drag, np.where(flip, rest, 0.0))
-    u1 = np.where(flip, -sgn * v2, sgn * v1)
-    dist = sgn * d1 - np.where(flip, sgn * d2, 0.0)
-    return u1, dist
-
-
-def _roll_step(phi0, phidot0, phi_ss, omega, zeta, h):
-    """Exact step of phi'' + 2 zeta w phi' + w^2 (phi - phi_ss) = 0 (underdamped, zeta < 1)."""
-    wd = omega * np.sqrt(1.0 - zeta * zeta)
-    e0 = phi0 - phi_ss
-    decay = np.exp(-zeta * omega * h)
-    cs, sn = np.cos(wd * h), np.sin(wd * h)
-    e1 = decay * (e0 * cs + (phidot0 + zeta * omega * e0) / wd * sn)
-    edot1 = decay * (phidot0 * cs - (omega * omega * e0 + zeta * omega * phidot0) / wd * sn)
-    return phi_ss + e1, edot1
+    """Exact signed speed and distance over h for u' = thrust - drag u|u| (arrays; see `_propagate_speed`)."""
+    shape, (u0, thrust, drag) = _flat(u0, thrust, drag)
+    u1, dist = np.empty(u0.shape[0]), np.empty(u0.shape[0])
+    _speed_loop(u0, thrust, drag, float(h), u1, dist)
+    return u1.reshape(shape), dist.reshape(shape)
 
 
 def step(state: FleetState, p: FleetParams, h: float) -> None:
-    """Advance every ship by h seconds in place (orders held over the step)."""
-    speed0 = np.maximum(np.abs(state.u), U_MIN_YDS)
-    direction = np.where(state.u < 0, -1.0, 1.0)
+    """Advance every ship by h seconds in place (orders held over the step).
 
-    # rudder: helmsman's order through a rate-limited steering gear (linear in time over the step)
-    rudder_cmd = helmsman(state, p)
-    rudder1 = state.rudder + np.clip(rudder_cmd - state.rudder, -p.rudder_rate * h, p.rudder_rate * h)
-
-    # turning: first-order Nomoto toward the Norrbin steady rate, input linear over the step
-    to_rate = np.degrees(speed0 / p.length_yd) * direction  # r' (rad) -> r (deg/s)
-    w0 = norrbin_steady_rate(np.radians(state.rudder), p.k_prime, p.alpha) * to_rate
-    w1 = norrbin_steady_rate(np.radians(rudder1), p.k_prime, p.alpha) * to_rate
-    tau = p.t_prime * p.length_yd / speed0
-    r1, dpsi = _ramp_first_order(state.r, w0, (w1 - w0) / h, tau, h)
-
-    # propulsion: shaft rpm rate-limited toward the lee helmsman's order; thrust and drag held
-    n_cmd = lee_helmsman(state, p)
-    n1 = state.n + np.clip(n_cmd - state.n, -p.shaft_rate * h, p.shaft_rate * h)
-    nu = 0.5 * (state.n + n1) / p.n_max
-    thrust = p.accel_max * nu * np.abs(nu) * np.where(nu < 0, p.astern_thrust, 1.0)
-    r_nd = np.radians(0.5 * (state.r + r1)) * p.length_yd / speed0  # r' = r L / U
-    drag = p.accel_max / p.u_max**2 * (1.0 + p.speed_loss_coeff * r_nd * r_nd)
-    u1, dist = propagate_speed(state.u, thrust, drag, h)
-
-    # drift and track: course = heading - beta; the path is an arc between the step's end courses
-    heading1 = state.heading + dpsi
-    speed1 = np.maximum(np.abs(u1), U_MIN_YDS)
-    r_nd1 = np.radians(r1) * p.length_yd / speed1
-    beta1 = np.degrees(np.clip(p.drift_coeff * r_nd1, -0.5, 0.5)) * np.where(u1 < 0, -1.0, 1.0)
-    course1 = heading1 - beta1
-    dchi = units.norm180(course1 - state.course)
-    mid = np.radians(state.course + 0.5 * dchi)
-    chord = dist * np.sinc(np.radians(dchi) / (2.0 * np.pi))  # arc length -> chord: sin(d/2)/(d/2)
-    state.x += chord * np.sin(mid)
-    state.y += chord * np.cos(mid)
-
-    # roll toward the steady heel of the turn
-    accel_c = units.yd_to_m(u1) * np.radians(r1)  # centripetal acceleration U r, m/s^2
-    phi_ss = -np.degrees(np.arctan(accel_c * p.heel_arm / units.G_MS2))
-    state.roll, state.roll_rate = _roll_step(state.roll, state.roll_rate, phi_ss, p.roll_omega, p.roll_zeta, h)
-
-    state.heading = units.norm360(heading1)
-    state.course = units.norm360(course1)
-    state.r = r1
-    state.u = u1
-    state.n = n1
-    state.rudder = rudder1
+    The state arrays are updated in place (they must be float64 and contiguous, as `FleetState.create`
+    makes them); the work is `_step_kernel`.
+    """
+    s = state
+    _step_kernel(float(h), s.x, s.y, s.heading, s.course, s.r, s.u, s.n, s.rudder, s.roll, s.roll_rate,
+                 s.ordered_heading, s.ordered_speed, s.rudder_order, s.rudder_limit, s.rpm_order,
+                 p.length_yd, p.k_prime, p.t_prime, p.alpha, p.drift_coeff, p.speed_loss_coeff, p.rudder_hard,
+                 p.rudder_rate, p.k1, p.helm_zeta, p.u_max, p.n_max, p.accel_max, p.feedback_gain,
+                 p.astern_thrust, p.astern_rpm, p.shaft_rate, p.roll_omega, p.roll_zeta, p.heel_arm)
