@@ -80,16 +80,19 @@ DEFAULT_PARAMS: dict[str, float] = {
 # Deadband of each fact slot Python writes: a slot is rewritten only when its value moved by more
 # than this since it was last written (0 = on any change), so every slot a rule sees is within
 # this of the current value, and a quiet cycle costs almost nothing.  Units of the slot.
+# Bearings of other ships and of the shore to the degree, as an OOD reads them off a radar repeater
+# (a radar bearing is good to about 1 degree); own heading, goal and beacon bearings to half a degree.
+# Every modified fact costs CLIPS about 7 us and re-fires the rules that depend on it (docs/benchmarks.md).
 DEFAULT_RESOLUTION: dict[str, float] = {
-    "x": 2.0, "y": 2.0, "heading": 0.2, "speed": 0.05, "ordered-heading": 0.0,
+    "x": 2.0, "y": 2.0, "heading": 0.5, "speed": 0.05, "ordered-heading": 0.0,
     "ordered-speed": 0.0, "max-speed": 0.0, "length": 0.0, "tactical-diameter": 0.0,
-    "goal-x": 0.0, "goal-y": 0.0, "goal-bearing": 0.2, "goal-range": 2.0,
-    "range": 2.0, "true-bearing": 0.2, "rel-bearing": 0.2, "target-angle": 0.2, "cpa": 5.0,
-    "tcpa": 0.5, "intercept-range": 5.0, "other-heading": 0.2, "other-speed": 0.05,
-    "ahead-range": 5.0, "fwd-range": 5.0, "fwd-rel-bearing": 0.5, "clear-port-90": 5.0,
+    "goal-x": 0.0, "goal-y": 0.0, "goal-bearing": 0.5, "goal-range": 2.0,
+    "range": 2.0, "true-bearing": 1.0, "rel-bearing": 1.0, "target-angle": 1.0, "cpa": 5.0,
+    "tcpa": 0.5, "intercept-range": 5.0, "other-heading": 1.0, "other-speed": 0.05,
+    "ahead-range": 5.0, "fwd-range": 5.0, "fwd-rel-bearing": 1.0, "clear-port-90": 5.0,
     "clear-port-60": 5.0, "clear-port-30": 5.0, "clear-stbd-30": 5.0, "clear-stbd-60": 5.0,
     "clear-stbd-90": 5.0, "nearest-range": 5.0,
-    "center-rel-bearing": 0.5, "beacon-d-true-bearing": 0.2, "beacon-f-true-bearing": 0.2,
+    "center-rel-bearing": 1.0, "beacon-d-true-bearing": 0.5, "beacon-f-true-bearing": 0.5,
 }
 
 
