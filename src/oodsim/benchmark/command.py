@@ -77,7 +77,7 @@ def time_phases(sim) -> dict:
 
     wrap(sim, "sense", "sense")
     wrap(sim.engine, "decide", "ood")
-    wrap(sim.engine.env, "run", "clips_run")
+    wrap(sim.engine, "run_rules", "clips_run")
     wrap(sim, "check_incidents", "incidents")
     return acc
 

@@ -382,7 +382,6 @@ class OODEngine:
             self._cenv = self.env._env
             self._val = _ffi.new("CLIPSValue *")
         self._now = self.env.find_global("now")
-        self._order_tpl = self.env.find_template("order")
         self._cmd_tpl = self.env.find_template("command")
         self._ships = _FactTable(self, SHIP)
         self._contacts = _FactTable(self, CONTACT)
@@ -395,7 +394,6 @@ class OODEngine:
         self._threats = _FactTable(self, THREAT)
         self._air_tables = (self._box, self._helos, self._decks, self._missiles, self._threats)
         self._tables = (self._ships, self._contacts, self._shore, self._zones) + self._air_tables
-        self._air_tpls = [self.env.find_template(n) for n in ("air-order", "launch", "notice")]
         self.air_orders: list[AirOrder] = []  # this cycle's, read after decide()
         self.launches: list[Launch] = []
         self.notices: list[dict] = []
@@ -481,7 +479,7 @@ class OODEngine:
         a ship's ordered heading or speed (at most one per ship).  Each table is a dict of arrays
         (see docs/rules.md) or a ready `Frame` (the simulation's fast path).  Air entities' orders,
         launches and notices of the cycle are left in `air_orders`, `launches` and `notices`."""
-        self._now.value = float(t)
+        self._set_now(float(t))
         if not isinstance(ships, Frame):
             ships = ship_frame(ships)
         if contacts is not None and not isinstance(contacts, Frame):
@@ -504,7 +502,7 @@ class OODEngine:
                                       on=clips.Symbol(str(c.get("on") or "nil")),
                                       t=float(c.get("t", t)))
         self._cap.errors.clear()
-        fired = self.env.run()
+        fired = self.run_rules()
         if self._cap.errors:
             text = " ".join("".join(self._cap.errors).split())
             self._cap.errors.clear()
@@ -515,10 +513,29 @@ class OODEngine:
         self._collect_air()
         return self._collect(ships)
 
+    def run_rules(self) -> int:
+        """Run the agenda to the end (CLIPS `run`); returns the rules fired."""
+        return _lib.Run(self._cenv, -1) if self._fast else self.env.run()
+
+    def _set_now(self, t: float) -> None:
+        """?*now* = t (looked up each time: a user file may redefine the global)."""
+        if not self._fast:
+            self._now.value = t
+            return
+        ptr = _lib.FindDefglobal(self._cenv, b"now")
+        if ptr == _ffi.NULL:
+            raise UserError("the rules no longer define ?*now* (templates.clp)")
+        self._val.floatValue = _lib.CreateFloat(self._cenv, t)
+        _lib.DefglobalSetValue(ptr, self._val)
+
+    def _has_facts(self, template: bytes) -> bool:
+        """Any fact of this template (one C lookup, one C call)?"""
+        tpl = _lib.FindDeftemplate(self._cenv, template)
+        return tpl != _ffi.NULL and _lib.GetNextFactInTemplate(tpl, _ffi.NULL) != _ffi.NULL
+
     def _collect_air(self) -> None:
         self.air_orders, self.launches, self.notices = [], [], []
-        if _lib is not None and all(_lib.GetNextFactInTemplate(tp._ptr(), _ffi.NULL) == _ffi.NULL
-                                    for tp in self._air_tpls):
+        if self._fast and not any(self._has_facts(name) for name in (b"air-order", b"launch", b"notice")):
             return
         flat = self.env.call("ood-take-air")
         opt = lambda v, none: math.nan if float(v) == none else float(v)  # noqa: E731
@@ -547,7 +564,7 @@ class OODEngine:
                 k += 4
 
     def _collect(self, ships: Frame) -> list[Order]:
-        if _lib is not None and _lib.GetNextFactInTemplate(self._order_tpl._ptr(), _ffi.NULL) == _ffi.NULL:
+        if self._fast and not self._has_facts(b"order"):
             return []  # the usual quiet cycle: one C call
         flat = self.env.call("ood-take-orders")  # every order as one flat list, retracted in CLIPS
         best: dict[str, tuple] = {}
