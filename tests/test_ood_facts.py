@@ -1,0 +1,81 @@
+"""Fact frames: the deadband test, quantisation, and the simulation's compiled frames against the
+general dict-of-arrays path (both must write the same facts)."""
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from oodsim.ood.facts import BIG, changed_cells, contact_frame, ship_frame, shore_frame, zone_frame
+from oodsim.sim.simulation import Simulation, SimOptions
+from oodsim.sim.situation import FAR, FLOOR_YD, REL_STEP, quantise
+from oodsim.world.scenario import load_scenario
+
+
+def test_deadband_rewrites_only_cells_that_moved_beyond_their_tolerance():
+    last = np.array([[100.0, 359.5], [200.0, 10.0]])
+    tol = np.array([2.0, 1.0])
+    angle = np.array([False, True])
+    new = np.array([[101.5, 0.3],    # 1.5 yd and 0.8 deg the short way round: both inside
+                    [203.0, 11.5]])  # 3 yd and 1.5 deg: both beyond
+    cells = changed_cells(new, last, tol, angle)
+    assert cells.tolist() == [2, 3]
+    assert last[0].tolist() == [100.0, 359.5]  # unchanged cells keep the value last written
+    assert last[1].tolist() == [203.0, 11.5]
+    # creeping by less than the tolerance each cycle still gets written once it adds up
+    row = np.array([[100.0, 0.0]])
+    lastc = row.copy()
+    written = 0
+    for k in range(1, 11):
+        written += len(changed_cells(np.array([[100.0 + 0.5 * k, 0.0]]), lastc, tol, angle))
+    assert written == 2 and abs(lastc[0, 0] - 105.0) <= 2.0
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(min_value=-1e7, max_value=1e7, allow_nan=False))
+def test_quantise_is_within_one_percent_of_the_value_or_of_the_floor(v):
+    q = quantise(v, FLOOR_YD)
+    if abs(v) >= FLOOR_YD:
+        assert abs(q - v) <= 0.5 * REL_STEP * abs(v) * 1.0001
+    else:
+        assert abs(q - v) <= 0.5 * REL_STEP * FLOOR_YD * 1.0001
+
+
+def test_quantise_turns_non_finite_values_into_none():
+    assert quantise(np.inf, FLOOR_YD) == FAR and quantise(np.nan, FLOOR_YD) == FAR
+    assert quantise(-np.inf, FLOOR_YD) == FAR
+
+
+def test_simulation_frames_match_the_dict_interface_in_the_lake():
+    """The compiled frame builders and the engine's dict path write the same numbers."""
+    sim = Simulation(load_scenario("lake", seed=2), SimOptions())
+    sim.run(120.0)
+    con, shore, zones = sim.sense()
+    ships, contacts, shore_f, zones_f = sim.inputs.frames(con, shore, zones)
+    f, s = sim.fleet, sim.fleet.state
+    ref_ships = ship_frame({"id": f.ids, "cls": f.classes, "x": ships.num[:, 0], "y": ships.num[:, 1],
+                            "heading": s.heading, "speed": f.speed_kts, "ordered_heading": s.ordered_heading,
+                            "ordered_speed": s.ordered_speed, "max_speed": f.max_speed, "length": f.length,
+                            "tactical_diameter": f.tactical_diameter, "has_goal": np.isfinite(f.goal_x),
+                            "goal_x": np.nan_to_num(f.goal_x), "goal_y": np.nan_to_num(f.goal_y),
+                            "goal_bearing": ships.num[:, 11], "goal_range": ships.num[:, 12]})
+    np.testing.assert_allclose(ships.num, ref_ships.num, atol=1e-9)
+    assert ships.sym == ref_ships.sym and list(ships.keys()) == list(ref_ships.keys())
+    ref_c = contact_frame({"own": con.own, "other": con.other, "range": contacts.num[:, 0],
+                           "true_bearing": con.true_bearing, "rel_bearing": con.rel_bearing,
+                           "target_angle": con.target_angle, "cpa": contacts.num[:, 4], "tcpa": contacts.num[:, 5],
+                           "intercept_range": contacts.num[:, 6]}, ref_ships)
+    np.testing.assert_allclose(contacts.num, ref_c.num, atol=1e-9)
+    assert list(contacts.keys()) == list(ref_c.keys()) and contacts.sym == ref_c.sym
+    # the quantised distances are the 2 % steps of the sensed ones
+    np.testing.assert_allclose(contacts.num[:, 0], con.range_yd, rtol=REL_STEP)
+    clear = shore_f.num[:, 3:9]
+    ref_s = shore_frame({"ahead_range": shore_f.num[:, 0], "fwd_range": shore_f.num[:, 1],
+                         "fwd_rel_bearing": np.nan_to_num(shore.point_rel_bearing), "clear": clear,
+                         "nearest_range": shore_f.num[:, 9]}, ref_ships)
+    np.testing.assert_allclose(shore_f.num, ref_s.num, atol=1e-9)
+    np.testing.assert_allclose(shore_f.num[:, 0], np.where(np.isfinite(shore.ahead_range_yd),
+                                                           shore.ahead_range_yd, BIG), rtol=REL_STEP)
+    ref_z = zone_frame({"name": zones.zone, "center_rel_bearing": np.nan_to_num(zones.center_rel_bearing),
+                        "beacon_d_true_bearing": zones.beacon_true_bearing["D"],
+                        "beacon_f_true_bearing": zones.beacon_true_bearing["F"]}, ref_ships)
+    np.testing.assert_allclose(zones_f.num, ref_z.num, atol=1e-9)
+    assert zones_f.sym == ref_z.sym
