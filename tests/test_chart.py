@@ -11,6 +11,7 @@ from matplotlib.path import Path as MplPath
 from scipy import ndimage
 
 from oodsim.errors import UserError
+from oodsim.sensing.geometry import broad_phase
 from oodsim.units import YARDS_PER_NMI, bearing_to
 from oodsim.world.chart import (builtin_charts, load_chart, local_to_lonlat, lonlat_to_local,
                                 points_in_polygon, ring_segments)
@@ -155,11 +156,19 @@ def test_one_minute_of_latitude_is_about_a_nautical_mile():
 def test_is_water_matches_reference(lake, pts):
     p = np.array(pts)
     ref = MplPath(lake.shore).contains_points(p) & ~MplPath(lake.islands[0]).contains_points(p)
-    got = lake.is_water(p[:, 0], p[:, 1])
     # points within a hair of an edge may go either way
-    from oodsim.sensing.geometry import point_segment
-    d = np.array([point_segment(px, py, lake.segments)[0].min() for px, py in p])
-    assert np.array_equal(got[d > 1e-6], ref[d > 1e-6])
+    d = np.array([_edge_distance(px, py, lake.segments) for px, py in p])
+    for dense in (True, False):  # the row index of the edge grid, and every edge
+        with broad_phase(dense):
+            got = lake.is_water(p[:, 0], p[:, 1])
+        assert np.array_equal(got[d > 1e-6], ref[d > 1e-6])
+
+
+def _edge_distance(px, py, segs):
+    """Distance from p to the nearest of segs (M, 4), brute force."""
+    a, e = segs[:, :2], segs[:, 2:] - segs[:, :2]
+    t = np.clip(((px - a[:, 0]) * e[:, 0] + (py - a[:, 1]) * e[:, 1]) / (e * e).sum(axis=1), 0.0, 1.0)
+    return float(np.hypot(px - a[:, 0] - t * e[:, 0], py - a[:, 1] - t * e[:, 1]).min())
 
 
 # ---------------------------------------------------------------- bad charts

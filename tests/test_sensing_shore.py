@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from oodsim.sensing.geometry import broad_phase
 from oodsim.sensing.shore import crosses_shore, shore_ahead
-from oodsim.world.chart import load_chart
+from oodsim.world.chart import Chart, load_chart
 
 
 
@@ -113,6 +113,80 @@ def _test_seed_dr_check_matches_the_checklist(pts, dr, look):
         if k >= 0:
             assert not (80 <= t.point_rel_bearing[i] <= 280)
             assert {t.seg_a[i], t.seg_b[i]} == set(LAKE.vertex_segments[k].tolist())
+
+
+far_ships = st.lists(st.tuples(st.floats(-30000, 30000), st.floats(-30000, 30000), st.floats(0, 359.99)),
+                    min_size=1, max_size=6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(far_ships, st.floats(500, 40000))
+def test_far_outside_the_chart_matches_brute_force(pts, look):
+    """Ships well off the chart: rays clipped to the grid, ring searches starting outside it."""
+    for dense in (True, False):
+        with broad_phase(dense):
+            _test_rays_and_nearest_match_brute_force(pts, look)
+            _test_seed_dr_check_matches_the_checklist(pts, 1000.0, look)
+
+
+def _orient(a, b, c):
+    v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    return (v > 0) - (v < 0)
+
+
+def ref_crosses(p, q):
+    """Track p-q meets a shore segment (touching counts; collinear: the extents overlap), brute force."""
+    for x1, y1, x2, y2 in SEGS:
+        a, b = (x1, y1), (x2, y2)
+        d1, d2, d3, d4 = _orient(a, b, p), _orient(a, b, q), _orient(p, q, a), _orient(p, q, b)
+        if d1 == 0 and d2 == 0:
+            if all(min(p[k], q[k]) <= max(a[k], b[k]) and min(a[k], b[k]) <= max(p[k], q[k]) for k in (0, 1)):
+                return True
+        elif d1 * d2 <= 0 and d3 * d4 <= 0:
+            return True
+    return False
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-12000, 12000), st.floats(-9000, 9000), st.floats(0, 359.99),
+                          st.floats(0, 15000)), min_size=1, max_size=8))
+def test_crosses_shore_matches_brute_force(tracks):
+    x0, y0, h, ln = (np.array(v) for v in zip(*tracks))
+    x1, y1 = x0 + ln * np.sin(np.radians(h)), y0 + ln * np.cos(np.radians(h))
+    x1[::3], y1[::3] = LAKE.vertices[np.arange(len(x1))[::3] % len(LAKE.vertices)].T  # tracks ending on a vertex
+    ref = [ref_crosses((a, b), (c, d)) for a, b, c, d in zip(x0.tolist(), y0.tolist(), x1.tolist(), y1.tolist())]
+    for dense in (True, False):
+        with broad_phase(dense):
+            assert crosses_shore(x0, y0, x1, y1, LAKE).tolist() == ref
+
+
+def _star_chart(seed, n):
+    """A random star-shaped lake of n vertices with a small island: long and short edges mixed."""
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    rad = rng.uniform(2000, 9000, n) * (1 + (rng.random(n) < 0.1) * 2)
+    shore = np.column_stack([rad * np.sin(ang), rad * np.cos(ang)])
+    isl = np.array([[-300.0, -300.0], [300.0, -250.0], [0.0, 400.0]]) + rng.uniform(-500, 500, 2)
+    return Chart("star", (0.0, 0.0, 0.0), shore, [isl], {}, {}, {})
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10 ** 6), st.integers(5, 300), st.floats(500, 20000), st.floats(0.0, 179.0))
+def test_grid_matches_all_edges_on_random_charts(seed, n, look, cutoff):
+    """The grid visits only some cells; on random charts (cells of every size relative to the edges)
+    it must give exactly what testing every edge gives."""
+    chart = _star_chart(seed, n)
+    rng = np.random.default_rng(seed + 1)
+    x, y, h = rng.uniform(-25000, 25000, 40), rng.uniform(-25000, 25000, 40), rng.uniform(0, 360, 40)
+    x[:10], y[:10] = chart.vertices[rng.integers(0, len(chart.vertices), 10)].T  # on the boundary
+    tracks = (x, y, x + rng.normal(0, 5000, 40), y + rng.normal(0, 5000, 40))
+    out = {}
+    for dense in (True, False):
+        with broad_phase(dense):
+            t = shore_ahead(x, y, h, chart, lookahead_yd=look, beam_cutoff_deg=cutoff, dr_length_yd=look / 2)
+            out[dense] = {**vars(t), "cross": crosses_shore(*tracks, chart), "water": chart.is_water(x, y)}
+    for k, v in out[True].items():
+        assert np.array_equal(np.asarray(v), np.asarray(out[False][k]), equal_nan=True), k
 
 
 def _inward_points(dist):

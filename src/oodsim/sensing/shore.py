@@ -1,16 +1,18 @@
 """Shore hazards per ship: the seed's forward-of-beam/DR-line check and robust ray-casts.
 
-Candidate (ship, segment) pairs: all of them for small fleets and charts, else the chart's
-segment-midpoint cKDTree bounds them by the look-ahead (never a Python loop over ships or segments).
+One kernel (geometry.shore_kernel) per call: candidate segments come from the chart's edge grid
+(chart.edge_grid: rays walk the cells they cross, nearest-point searches visit rings of cells).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from functools import lru_cache
 
 import numpy as np
-from ..units import bearing_to, heading_vector, norm360, relative_bearing
-from .geometry import Candidates, point_segment, ray_segment, segments_cross
+
+from ..units import norm360
+from . import geometry
 
 DR_LENGTH_YD = 1000.0  # the seed's dead-reckoning line; pass more for big ships
 LOOKAHEAD_YD = 6000.0  # ray-cast and nearest-point search radius, about 3 nmi
@@ -54,66 +56,50 @@ class ShoreTable:
 
 def shore_ahead(x, y, heading, chart, dr_length_yd=DR_LENGTH_YD, lookahead_yd=LOOKAHEAD_YD,
                 rays_rel_deg=RAYS_REL_DEG, beam_cutoff_deg=BEAM_CUTOFF_DEG) -> ShoreTable:
-    """Shore hazards for N ships at (x, y) yd, heading deg true, on chart."""
-    x, y, heading = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x, y, heading))
+    """Shore hazards for N ships at (x, y) yd, heading deg true, on chart.
+
+    Rays: ahead plus the side rays, each to its first shore crossing within the look-ahead.  Nearest:
+    the closest point of any segment within the look-ahead.  Seed check: the nearest boundary vertex
+    forward of the beam (relative bearing inside +-beam_cutoff_deg), its two segments, and the range
+    along the heading to where the DR line (dr_length_yd) meets one of them.
+    """
+    x, y, heading = geometry.ship_arrays(x, y, heading)
+    rays, angles = _ray_angles(rays_rel_deg)
+    g = chart.edge_grid()
+    f, ints, wet = geometry.shore_kernel(x, y, heading, angles, float(lookahead_yd), float(dr_length_yd),
+                                         float(beam_cutoff_deg), g.params, g.index, g.edges, chart.vertex_segments)
+    k = len(angles)
+    return ShoreTable(  # positional, in field order (checked below): keywords cost 0.6 us here
+        wet, f[0], rays.copy(), f[1:k].T, f[k], f[k + 1], f[k + 2], f[k + 3], ints[0], f[k + 4], f[k + 5], f[k + 6],
+        f[k + 7], ints[1], ints[2], f[k + 8], float(dr_length_yd), float(lookahead_yd))
+
+
+assert [f.name for f in fields(ShoreTable)] == [
+    "in_water", "ahead_range_yd", "ray_rel_deg", "ray_range_yd", "nearest_yd", "nearest_rel_bearing", "nearest_x",
+    "nearest_y", "point_index", "point_x", "point_y", "point_range_yd", "point_rel_bearing", "seg_a", "seg_b",
+    "dr_range_yd", "dr_length_yd", "lookahead_yd"], "shore_ahead builds ShoreTable positionally"
+
+
+def _ray_angles(rays_rel_deg):
+    """Side-ray angles normalised to [0, 360) and the kernel's angle list (0 = ahead, then the rays),
+    cached for the usual tuple of angles."""
+    try:
+        return _rays(rays_rel_deg if type(rays_rel_deg) is tuple else
+                     tuple(np.asarray(rays_rel_deg, dtype=float).reshape(-1).tolist()))
+    except TypeError:  # unhashable items
+        return _rays.__wrapped__(np.asarray(rays_rel_deg, dtype=float).reshape(-1))
+
+
+@lru_cache(maxsize=32)
+def _rays(rays_rel_deg):
     rays = norm360(np.asarray(rays_rel_deg, dtype=float).reshape(-1))
-    reach = max(lookahead_yd, dr_length_yd)
-    c = Candidates(x, y, len(chart.segments), chart.segment_tree, reach + chart.max_half_segment)
-    px, py, s = x[c.i], y[c.i], chart.segments[c.j]
-
-    # ray-casts: ahead plus side rays, (P, 1 + K) distances reduced per ship with a minimum
-    ang = np.concatenate([[0.0], rays])
-    hx, hy = heading_vector(heading[c.i][:, None] + ang[None, :])
-    cast = c.min(ray_segment(px[:, None], py[:, None], hx, hy, s[:, None, :], tmax=lookahead_yd))
-
-    # nearest shore point in any direction (within the look-ahead)
-    d, qx, qy = point_segment(px, py, s)
-    k = c.argmin(np.where(d <= lookahead_yd, d, np.inf))
-    near, nx, ny = _take(d, k, np.inf), _take(qx, k, np.nan), _take(qy, k, np.nan)
-    nrb = np.where(k >= 0, relative_bearing(bearing_to(nx - x, ny - y), heading), np.nan)
-
-    seed = _seed_check(x, y, heading, chart, dr_length_yd, lookahead_yd, beam_cutoff_deg)
-    return ShoreTable(
-        in_water=chart.is_water(x, y), ahead_range_yd=cast[:, 0], ray_rel_deg=rays, ray_range_yd=cast[:, 1:],
-        nearest_yd=near, nearest_rel_bearing=nrb, nearest_x=nx, nearest_y=ny, **seed,
-        dr_length_yd=float(dr_length_yd), lookahead_yd=float(lookahead_yd),
-    )
-
-
-def _seed_check(x, y, heading, chart, dr_length_yd, lookahead_yd, beam_cutoff_deg):
-    """Seed method: nearest vertex forward of the beam, its two segments, their crossing with the DR line."""
-    c = Candidates(x, y, len(chart.vertices), chart.vertex_tree, lookahead_yd)
-    vx, vy = chart.vertices[c.j, 0], chart.vertices[c.j, 1]
-    dx, dy = vx - x[c.i], vy - y[c.i]
-    vd = np.hypot(dx, dy)
-    rb = relative_bearing(bearing_to(dx, dy), heading[c.i])
-    fwd = ((rb < beam_cutoff_deg) | (rb > 360.0 - beam_cutoff_deg)) & (vd <= lookahead_yd)
-    k = c.argmin(np.where(fwd, vd, np.inf))
-    has = k >= 0
-    v = _take(c.j, k, -1)
-    segs = np.where(has[:, None], chart.vertex_segments[np.maximum(v, 0)], -1)
-    hx, hy = heading_vector(heading)
-    two = chart.segments[np.maximum(segs, 0)]  # (N, 2, 4)
-    dr = ray_segment(x[:, None], y[:, None], hx[:, None], hy[:, None], two, tmax=dr_length_yd).min(axis=1)
-    return dict(
-        point_index=v, point_x=_take(vx, k, np.nan), point_y=_take(vy, k, np.nan),
-        point_range_yd=_take(vd, k, np.inf), point_rel_bearing=_take(rb, k, np.nan),
-        seg_a=segs[:, 0], seg_b=segs[:, 1], dr_range_yd=np.where(has, dr, np.inf),
-    )
-
-
-def _take(a, k, fill):
-    """a[k] where k >= 0, else fill (k from Candidates.argmin; a may be empty)."""
-    if len(a) == 0:
-        return np.full(k.shape, fill, dtype=np.result_type(a, np.asarray(fill)))
-    return np.where(k >= 0, a[np.maximum(k, 0)], fill)
+    angles = np.concatenate([[0.0], rays])
+    rays.flags.writeable = False  # handed out as copies; angles stays writeable (numba types read-only apart)
+    return rays, angles
 
 
 def crosses_shore(x0, y0, x1, y1, chart):
-    """True where the straight track (x0, y0) -> (x1, y1) meets any shore segment (vectorised)."""
-    x0, y0, x1, y1 = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x0, y0, x1, y1))
-    half = float(np.hypot(x1 - x0, y1 - y0).max(initial=0)) / 2
-    c = Candidates((x0 + x1) / 2, (y0 + y1) / 2, len(chart.segments), chart.segment_tree,
-                   half + chart.max_half_segment)
-    p, q = np.column_stack([x0[c.i], y0[c.i]]), np.column_stack([x1[c.i], y1[c.i]])
-    return c.any(segments_cross(p, q, chart.segments[c.j]))
+    """True where the straight track (x0, y0) -> (x1, y1) meets any shore segment (touching counts; vectorised)."""
+    x0, y0, x1, y1 = geometry.ship_arrays(x0, y0, x1, y1)
+    g = chart.edge_grid()
+    return geometry.tracks_cross(x0, y0, x1, y1, g.params, g.index, g.edges)

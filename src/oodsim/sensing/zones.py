@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..units import bearing_to, relative_bearing
+from . import geometry
 
 
 @dataclass
@@ -27,24 +27,19 @@ class ZoneTable:
 
 
 def zone_info(x, y, heading, chart) -> ZoneTable:
-    """Zone membership, zone-centre and beacon bearings for N ships on chart."""
-    x, y, heading = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (x, y, heading))
-    idx = chart.zone_index(x, y)
-    names = chart.zone_names
-    cx = np.array([chart.zone_centers[z][0] for z in names] + [np.nan])[idx]
-    cy = np.array([chart.zone_centers[z][1] for z in names] + [np.nan])[idx]
-    restricted = np.array([chart.zone_water.get(z) == "restricted" for z in names] + [False])[idx]
-    inside = idx >= 0
-    ctb = np.where(inside, bearing_to(cx - x, cy - y), np.nan)
-    btb, brb, brg = {}, {}, {}
-    for b, (bx, by) in chart.beacons.items():  # a handful of beacons, vectorised over ships
-        btb[b] = bearing_to(bx - x, by - y)
-        brb[b] = relative_bearing(btb[b], heading)
-        brg[b] = np.hypot(bx - x, by - y)
-    return ZoneTable(
-        zone=np.array([*names, ""], dtype=object)[idx], zone_index=idx, restricted=restricted,
-        center_x=cx, center_y=cy, center_true_bearing=ctb,
-        center_rel_bearing=np.where(inside, relative_bearing(ctb, heading), np.nan),
-        center_range_yd=np.hypot(cx - x, cy - y),
-        beacon_true_bearing=btb, beacon_rel_bearing=brb, beacon_range_yd=brg,
-    )
+    """Zone membership, zone-centre and beacon bearings for N ships on chart (geometry.zone_kernel:
+    the even-odd test against the chart's zone grid, then bearings and ranges)."""
+    x, y, heading = geometry.ship_arrays(x, y, heading)
+    g, za = chart.zone_grid(), chart.zone_arrays
+    idx, f = geometry.zone_kernel(x, y, heading, g.params, g.index, g.edges, g.group, g.n_groups, za["centers"],
+                                  za["beacons"])
+    names, nb = za["beacon_names"], len(za["beacon_names"])
+    return ZoneTable(  # positional, in field order (checked below)
+        za["names"][idx], idx, za["restricted"][idx], f[0], f[1], f[2], f[3], f[4],
+        dict(zip(names, f[5:5 + nb])), dict(zip(names, f[5 + nb:5 + 2 * nb])), dict(zip(names, f[5 + 2 * nb:])))
+
+
+assert [f.name for f in fields(ZoneTable)] == [
+    "zone", "zone_index", "restricted", "center_x", "center_y", "center_true_bearing", "center_rel_bearing",
+    "center_range_yd", "beacon_true_bearing", "beacon_rel_bearing", "beacon_range_yd"], \
+    "zone_info builds ZoneTable positionally"

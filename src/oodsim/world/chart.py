@@ -17,10 +17,10 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from ..errors import UserError
 from ..geo import Frame
+from ..sensing import geometry as _geometry
 from ..units import m_to_yd, yd_to_m
 
 XY_TOLERANCE_YD = 5.0  # allowed disagreement between xy_yd and lon/lat
@@ -54,7 +54,8 @@ def _frame(origin) -> Frame:
 
 def points_in_polygon(x, y, poly):
     """Even-odd crossing test, vectorised over points (x, y) for one polygon (K, 2) -> bool."""
-    return _crossings_odd(x, y, ring_segments(np.asarray(poly, float)))
+    grid = _geometry.EdgeGrid(ring_segments(np.asarray(poly, float)), dense=True)
+    return _first_odd_group(x, y, grid, inside=0)
 
 
 def ring_segments(ring):
@@ -106,77 +107,76 @@ class Chart:
         """(xmin, ymin, xmax, ymax) of the shore, yards."""
         return (*self.shore.min(axis=0).tolist(), *self.shore.max(axis=0).tolist())
 
-    @cached_property
-    def segment_tree(self):
-        """cKDTree over segment midpoints (query radius + max_half_segment bounds the set)."""
-        s = self.segments
-        return cKDTree(np.column_stack([(s[:, 0] + s[:, 2]) / 2, (s[:, 1] + s[:, 3]) / 2]))
-
-    @cached_property
-    def max_half_segment(self):
-        """Half the longest segment, yards: pad for midpoint-tree radius queries."""
-        s = self.segments
-        return float(np.hypot(s[:, 2] - s[:, 0], s[:, 3] - s[:, 1]).max() / 2)
-
-    @cached_property
-    def vertex_tree(self):
-        """cKDTree over boundary vertices."""
-        return cKDTree(self.vertices)
+    def edge_grid(self, dense=None):
+        """The EdgeGrid of the land-water boundary (group 0), built once; dense=True: a one-cell grid
+        (every edge tested).  Default: geometry.DENSE_CHART."""
+        dense = _geometry.DENSE_CHART if dense is None else bool(dense)
+        key = "_edge_grid_dense" if dense else "_edge_grid"
+        grid = self.__dict__.get(key)
+        if grid is None:
+            grid = self.__dict__[key] = _geometry.EdgeGrid(self.segments, dense=dense)
+        return grid
 
     @cached_property
     def zone_names(self):
         """Zone names in file order."""
         return list(self.zones)
 
+    def zone_grid(self, dense=None):
+        """EdgeGrid of all zone polygons, each edge labelled with its zone's index; built once."""
+        dense = _geometry.DENSE_CHART if dense is None else bool(dense)
+        key = "_zone_grid_dense" if dense else "_zone_grid"
+        grid = self.__dict__.get(key)
+        if grid is None:
+            rings = [ring_segments(np.asarray(p, float)) for p in self.zones.values()]
+            edges = np.vstack(rings) if rings else np.empty((0, 4))
+            group = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
+            grid = self.__dict__[key] = _geometry.EdgeGrid(edges, group, dense=dense)
+        return grid
+
     @cached_property
-    def _zone_edges(self):
-        """All zone edges stacked (E, 4) and an (E, Z) one-hot matrix of their zone."""
-        edges = [ring_segments(p) for p in self.zones.values()]
-        onehot = np.zeros((sum(len(e) for e in edges), len(edges)))
-        start = 0
-        for k, e in enumerate(edges):
-            onehot[start:start + len(e), k] = 1.0
-            start += len(e)
-        return (np.vstack(edges) if edges else np.empty((0, 4))), onehot
+    def zone_arrays(self):
+        """Zone and beacon data as arrays: names (Z + 1, object, '' last), centres (Z + 1, 2, nan
+        last), restricted (Z + 1, bool, False last), beacon names and beacon positions (B, 2); index -1
+        (outside every zone) reads the last row."""
+        names = self.zone_names
+        return dict(
+            names=np.array([*names, ""], dtype=object),
+            centers=np.array([self.zone_centers[z] for z in names] + [(np.nan, np.nan)], dtype=float).reshape(-1, 2),
+            restricted=np.array([self.zone_water.get(z) == "restricted" for z in names] + [False]),
+            beacon_names=list(self.beacons),
+            beacons=np.array(list(self.beacons.values()), dtype=float).reshape(-1, 2),
+        )
 
     def is_water(self, x, y):
         """True where (x, y) is inside the shore and outside every island (vectorised).
 
         Islands lie inside the shore and apart, so the even-odd count over all rings at once is the answer.
         """
-        return _crossings_odd(x, y, self.segments)
+        return _first_odd_group(x, y, self.edge_grid(), inside=0)
 
     def zone_index(self, x, y):
         """Index into zone_names of the first zone containing each point, -1 outside all."""
-        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        edges, onehot = self._zone_edges
-        if not len(edges):
-            return np.full(x.shape, -1, dtype=int)
-        inside = (_crossings(x.ravel(), y.ravel(), edges) @ onehot) % 2 == 1  # (N, Z)
-        idx = np.where(inside.any(axis=1), inside.argmax(axis=1), -1)
-        return idx.reshape(x.shape)
+        return _first_odd_group(x, y, self.zone_grid())
 
     def zone_of(self, x, y):
         """Zone name of each point ('' outside every zone)."""
-        names = np.array([*self.zone_names, ""], dtype=object)
-        return names[self.zone_index(x, y)]
+        return self.zone_arrays["names"][self.zone_index(x, y)]
 
 
-def _crossings(px, py, seg):
-    """(N, E) 0/1: does the ray from p towards +x cross edge e (half-open rule, even-odd test)."""
-    px, py = np.asarray(px, float)[:, None], np.asarray(py, float)[:, None]
-    ax, ay, bx, by = seg[:, 0], seg[:, 1], seg[:, 2], seg[:, 3]
-    straddle = (ay > py) != (by > py)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xc = ax + (py - ay) * (bx - ax) / (by - ay)
-    return (straddle & (px < xc)).astype(float)
-
-
-def _crossings_odd(x, y, seg):
-    """Even-odd point-in-rings test over the edge set seg, vectorised, shaped like x and y."""
+def _first_odd_group(x, y, grid, inside=None):
+    """geometry.first_odd_group over points of any (broadcast) shape: the first edge group whose
+    rings contain each point by the even-odd rule, -1 for none; with inside=g, whether that is g."""
+    if type(x) is np.ndarray and type(y) is np.ndarray and x.ndim == 1 and x.shape == y.shape \
+            and x.dtype == y.dtype == np.float64:
+        fx, fy = x.flags, y.flags
+        if fx.c_contiguous and fy.c_contiguous and fx.writeable and fy.writeable:
+            out = _geometry.first_odd_groups(x, y, grid.params, grid.index, grid.edges, grid.group, grid.n_groups)
+            return out if inside is None else out == inside
     x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-    odd = _crossings(x.ravel(), y.ravel(), seg).sum(axis=1) % 2 == 1
-    return odd.reshape(x.shape)
+    out = _geometry.first_odd_groups(np.array(x, order="C").ravel(), np.array(y, order="C").ravel(), grid.params,
+                                     grid.index, grid.edges, grid.group, grid.n_groups)
+    return (out if inside is None else out == inside).reshape(x.shape)
 
 
 # ---------------------------------------------------------------- loading
