@@ -170,3 +170,72 @@ def test_close_to_the_shore_the_open_side_beats_the_zone_proposal(eng):
     o = eng.decide(0.0, one(heading=0.0), shore=shore(ahead=0.3 * LIMIT, port=BIG, stbd=BIG),
                    zones=zone("V", d=220.0, f=290.0))
     assert o[0].rules[-1] == "shore-near-steer-open-side"
+
+
+# The oiler (tactical diameter 820 yd: limit 1,640, open beyond 2,460 yd) southbound along the west
+# shore of Roy's Lake meets the island's NW tip (lake seed 4 grounded her there; scenario
+# lake-island-tip).  Clear ranges (yd) at -90, -60, -30, +30, +60, +90 relative, as she saw them.
+AOR_TD = 820.0
+
+
+def rays(p90, p60, p30, s30, s60, s90, ahead, fwd, fwd_rel=0.0):
+    return dict(ahead_range=[ahead], fwd_range=[fwd], fwd_rel_bearing=[fwd_rel],
+                clear=np.array([[p90, p60, p30, s30, s60, s90]], dtype=float),
+                nearest_range=[min(ahead, fwd, p90, p60, p30, s30, s60, s90)])
+
+
+def test_a_shore_turn_whose_ordered_heading_closes_on_the_shore_is_widened(eng):
+    # a shore turn to port, 168 -> 078 (starboard blocked) ...
+    first = eng.decide(0.0, one(heading=168.3, td=AOR_TD),
+                       shore=rays(BIG, 300.0, 300.0, 300.0, 300.0, 300.0, ahead=1000.0, fwd=1000.0))
+    assert round(first[0].heading, 1) == 78.3
+    # ... half-way round (126.8) the island tip is 662 yd on the port 30-deg ray and 1,248 yd on the
+    # 60 (the ray nearest 078) and 807 yd ahead: 078 leads onto it.  The old rules kept 078 (turning
+    # the right way: no new order) and she grounded; now the turn is widened.
+    o = eng.decide(1.0, one(heading=126.8, ordered=78.3, td=AOR_TD),
+                   shore=rays(BIG, 1248.0, 662.0, 4431.0, 2923.0, 2088.0, ahead=807.0, fwd=662.0, fwd_rel=324.0))
+    assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side"
+    assert o[0].heading == pytest.approx(36.8)  # 126.8 - 90: port, open beyond 2,460 yd only at 90
+
+
+def test_a_shore_turn_toward_open_water_is_kept(eng):
+    # the same turn with the ray nearest 078 (port 60) clear: no new order
+    eng.decide(0.0, one(heading=168.3, td=AOR_TD),
+               shore=rays(BIG, 300.0, 300.0, 300.0, 300.0, 300.0, ahead=1000.0, fwd=1000.0))
+    o = eng.decide(1.0, one(heading=126.8, ordered=78.3, td=AOR_TD),
+                   shore=rays(BIG, BIG, 662.0, 4431.0, 2923.0, 2088.0, ahead=807.0, fwd=662.0, fwd_rel=324.0))
+    assert o == []
+
+
+def test_lake_island_tip_scenario_does_not_ground(oodsim_cmd, tmp_path):
+    # the whole approach, deterministic: the old rules grounded her on the tip at t = 209 s
+    import json
+    import subprocess
+    res = subprocess.run([*oodsim_cmd, "run", "lake-island-tip", "--out", str(tmp_path), "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout.strip().splitlines()[-1])
+    assert s["complete"] and s["groundings"] == 0 and s["sim_seconds"] == 600.0
+
+
+# Corners (lake seeds 3, 9, 11 with the island-tip change): the side with the longest ray may not
+# hold her turning circle, which passes the ray at relative bearing b at TD * sin(b).
+def test_the_open_side_is_the_one_her_turning_circle_fits(eng):
+    # starboard has the longest ray (030: 3,000 yd) but is shut in at 060/090 (a corner); port
+    # holds an 820-yd circle (rays over 1.2 x TD x sin b): turn to port, the whole 90 degrees
+    o = eng.decide(0.0, one(heading=0.0, td=AOR_TD),
+                   shore=rays(1500.0, 1200.0, 800.0, 3000.0, 600.0, 500.0, ahead=1000.0, fwd=1000.0))
+    assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side"
+    assert o[0].heading == pytest.approx(270.0) and o[0].speed == 15.0  # her speed kept
+
+
+def test_shore_inside_her_advance_and_no_turn_fits_takes_way_off(eng):
+    # 400 yd ahead (< 0.75 x TD = 615 yd) and no side holds her circle: turn 90 and stop (Rule 8 e)
+    o = eng.decide(0.0, one(heading=0.0, td=AOR_TD),
+                   shore=rays(700.0, 600.0, 500.0, 500.0, 600.0, 800.0, ahead=400.0, fwd=400.0))
+    assert len(o) == 1 and o[0].speed == 0.0 and o[0].heading == pytest.approx(90.0)
+    assert "does not fit: stop" in o[0].why
+    # inside her advance but her circle fits to starboard: the whole 90 degrees, no stop
+    o = OODEngine("lake").decide(0.0, one(heading=0.0, td=AOR_TD),
+                                 shore=rays(300.0, 300.0, 300.0, 700.0, 1000.0, 1200.0, ahead=400.0, fwd=400.0))
+    assert o[0].heading == pytest.approx(90.0) and o[0].speed == 15.0

@@ -55,6 +55,14 @@
   (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f))
   (assert (shore-turn (own ?o) (heading ?heading))))
 
+(deffunction shore-open-turn "Signed open-side turn (deg) for ?o (open-side-turn); if that would
+  reverse a shore turn under way (not-reversing), the open-side turn on the side she is turning to:
+  a turn under way is re-evaluated on its own side, not dropped."
+  (?o ?heading ?ordered ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
+  (if (not-reversing ?o ?heading ?ordered ?tu) then ?tu
+   else (open-turn-on (turn-dir ?heading ?ordered) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)))
+
 (defrule shore-near-steer-proposal
   "Shore near and the zone's turn leads to open water (the ray nearest its heading clear beyond
    shore-clear-factor * the limit), or is a channel beacon whose ray is clear beyond the limit:
@@ -72,7 +80,8 @@
                             (>= (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
                                 (* ?*shore-clear-factor* ?lim))))))
   =>
-  (bind ?hd (steer-or-keep ?h ?oh ?ph))
+  (bind ?hd (shore-steer-or-keep ?h ?oh ?ph ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
+                                 (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))))
   (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (rules ?fr ?pr shore-near-steer-proposal)
                   (why (format nil "shore %s yd %s (limit %s yd); %s → steer %s"
@@ -83,18 +92,27 @@
    outranked by a usable zone proposal."
   (declare (salience ?*shore-open*))
   (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
-           (shore (own ?o) (clear-port-90 ?p90) (clear-port-60 ?p60) (clear-port-30 ?p30)
-                  (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh)))
-  (test (not-reversing ?o ?h ?oh (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim))))
+           (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
+                  (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (tactical-diameter ?td)))
   =>
-  (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim)))
+  (bind ?tu (shore-open-turn ?o ?h ?oh ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td))
+  ;; the shore ahead inside her advance: the whole 90 degrees at once (the rudder held over, not
+  ;; eased at each 30-degree step), and stop if that turn's circle does not fit
+  (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)))
+  (bind ?sp (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
   (bind ?target (norm360 (+ ?h ?tu)))
-  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore-open* 10)) (heading (steer-or-keep ?h ?oh ?target))
+  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore-open* 10))
+                  (heading (shore-steer-or-keep ?h ?oh ?target ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
+                                                (* ?*shore-clear-factor* ?lim)))
+                  (speed ?sp)
                   (rules ?fr shore-near-steer-open-side)
-                  (why (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s"
+                  (why (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s%s"
                                (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu))
-                               (if (> ?tu 0.0) then "starboard" else "port") (fmt-deg ?target))))))
+                               (if (> ?tu 0.0) then "starboard" else "port") (fmt-deg ?target)
+                               (if (>= ?sp 0.0)
+                                then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a))
+                                else ""))))))
 
 (defrule shore-remember-turn
   "An order given by a shore rule: remember its heading (not logical: it outlives the shore facts),

@@ -57,6 +57,9 @@
   ?*stand-on-wait* = 60.0     ; s: the stand-on vessel gives the give-way vessel this long to act
   ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
   ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
+  ?*shore-fit-factor* = 1.2   ; a turning circle fits a side when its rays clear this * TD * sin(ray)
+  ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
+                              ; turning circle fits: stop (take way off, Rule 8 e)
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
   ?*beacon-d-from* = 340.0    ; deg true: headings from here ...
   ?*beacon-d-to* = 160.0      ; ... to here steer at beacon D in zones IV-V, else beacon F
@@ -259,13 +262,41 @@
   (if (> ?d ?*alter-max*) then (bind ?d ?*alter-max*))
   (norm360 (+ ?base ?d)))
 
-(deffunction open-side-turn "Signed turn (deg) toward
-  the side with more open water: the smallest of 30/60/90 whose ray is clear beyond ?need."
-  (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
-  (bind ?side (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1))
+(deffunction open-turn-on "Signed turn (deg) to side ?side (+1 starboard, -1 port): the smallest of
+  30/60/90 whose ray is clear beyond ?need, else 90."
+  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
   (if (> ?side 0)
    then (if (>= ?s30 ?need) then 30.0 else (if (>= ?s60 ?need) then 60.0 else 90.0))
    else (if (>= ?p30 ?need) then -30.0 else (if (>= ?p60 ?need) then -60.0 else -90.0))))
+
+;; Beyond the seed: a turning circle of diameter TD from the present heading passes the ray at
+;; relative bearing b (on the turn side) at TD * sin(b): 0.5 TD at 30, 0.87 TD at 60, TD abeam.
+(deffunction turn-fits "TRUE if a turn to side ?side (+1 starboard, -1 port) fits a ship of tactical
+  diameter ?td: the 30/60/90-degree rays on that side clear shore-fit-factor * ?td * sin(ray)."
+  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
+  (bind ?m (* ?*shore-fit-factor* ?td))
+  (if (> ?side 0)
+   then (and (>= ?s30 (* 0.5 ?m)) (>= ?s60 (* 0.866 ?m)) (>= ?s90 ?m))
+   else (and (>= ?p30 (* 0.5 ?m)) (>= ?p60 (* 0.866 ?m)) (>= ?p90 ?m))))
+
+(deffunction open-side-turn "Signed turn (deg) toward the side whose turning circle fits (turn-fits),
+  or, when both or neither fit, the side with more open water: the smallest of 30/60/90 whose ray is
+  clear beyond ?need."
+  (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  (bind ?fs (turn-fits 1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+  (bind ?fp (turn-fits -1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+  (open-turn-on (if (and ?fs (not ?fp)) then 1
+                 else (if (and ?fp (not ?fs)) then -1
+                 else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1)))
+                ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+
+(deffunction shore-stop-speed "Speed (kt) of a shore turn ?tu: 0 (stop: take way off, Rule 8 e) when
+  the shore ahead ?ahead is nearer than shore-stop-factor * ?td (about her advance) and the turn's
+  circle does not fit (turn-fits), else -1 (keep the ordered speed)."
+  (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
+  (if (and (< ?ahead (* ?*shore-stop-factor* ?td))
+           (not (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
+   then 0.0 else -1.0))
 
 (deffunction ray-toward "Clear range (yd) toward a signed turn ?tu from the 30/60/90-degree rays on
   that side: the ray itself at 30/60/90, the shorter of the two rays either side in between."
@@ -314,6 +345,34 @@
   (?heading ?ordered ?target)
   (bind ?dir (turn-dir ?heading ?ordered))
   (if (and (<> ?dir 0) (= ?dir (sign (angle-diff ?target ?heading)))) then (return ?ordered))
+  (if (<= (abs (angle-diff ?target ?ordered)) ?*goal-tolerance*) then ?ordered else (norm360 ?target)))
+
+(deffunction ray-nearest "Clear range (yd) on the ray nearest a signed relative bearing ?rel: ahead
+  (under 15 degrees), else the 30/60/90-degree ray on that side nearest to it."
+  (?rel ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
+  (bind ?a (abs ?rel))
+  (if (< ?a 15.0) then (return ?ahead))
+  (if (< ?a 45.0) then (return (if (> ?rel 0.0) then ?s30 else ?p30)))
+  (if (< ?a 75.0) then (return (if (> ?rel 0.0) then ?s60 else ?p60)))
+  (if (> ?rel 0.0) then ?s90 else ?p90))
+
+;; Beyond the seed: a shore turn under way is kept only while it still leads to open water.  A
+;; ship swinging toward an ordered heading whose ray is blocked (her advance carried her toward a
+;; point of land the ray from where she started cleared) is re-evaluated like a ship on a steady
+;; heading: the turn is extended to ?target, the open side from where she is now.
+(deffunction shore-steer-or-keep "Like steer-or-keep for a shore turn: a turn under way toward ?target
+  is kept only if her ordered heading turns at least as far (or 75 degrees or more: no wider ray to
+  look along), or the ray nearest the ordered heading
+  (ray-nearest, from the present heading) is clear beyond ?need, or the ray toward ?target is not
+  (widening would lead nowhere open); else ?target (a wider turn toward open water)."
+  (?heading ?ordered ?target ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
+  (bind ?dir (turn-dir ?heading ?ordered))
+  (bind ?rel (angle-diff ?ordered ?heading))
+  (if (and (<> ?dir 0) (= ?dir (sign (angle-diff ?target ?heading)))
+           (or (>= (abs ?rel) (min 75.0 (abs (angle-diff ?target ?heading))))
+               (>= (ray-nearest ?rel ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need)
+               (< (ray-nearest (angle-diff ?target ?heading) ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need)))
+   then (return ?ordered))
   (if (<= (abs (angle-diff ?target ?ordered)) ?*goal-tolerance*) then ?ordered else (norm360 ?target)))
 
 (deffunction ood-take-orders "Every order as one flat list (ship heading speed priority rule
