@@ -33,3 +33,20 @@ def test_split_fleet_sees_the_other_half_over_dis(oodsim_cmd):
 def test_bad_ship_count_exits_2(oodsim_cmd):
     res = subprocess.run([*oodsim_cmd, "bench", "--ships", "0"], capture_output=True, text=True)
     assert res.returncode == 2 and "--ships" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_scenario_bench_runs_the_lake_and_accounts_for_the_time(oodsim_cmd, tmp_path):
+    out = bench(oodsim_cmd, "--scenario", "lake", "--duration", "60", "--phases")
+    assert out["scenario"] == "lake" and out["ships"] == 3 and out["sim_seconds"] == 60.0
+    assert out["physics_hz"] == 10.0 and out["decision_hz"] == 10.0  # the run defaults, not traffic's 30 Hz
+    assert out["ship_decisions_per_s"] * out["wall_seconds"] == pytest.approx(3 * 600, rel=1e-2)
+    ph = out["phases_us_per_cycle"]
+    parts = ph["sense"] + ph["ood_facts"] + ph["clips_run"] + ph["incidents"] + ph["physics_and_rest"]
+    assert parts == pytest.approx(ph["total"], abs=0.5)  # every microsecond of the wall time is in one phase
+    assert min(ph["sense"], ph["ood_facts"], ph["clips_run"], ph["incidents"]) > 0
+    assert ph["total"] == pytest.approx(out["wall_seconds"] / 600 * 1e6, rel=0.01)
+
+
+def test_unknown_scenario_exits_2(oodsim_cmd):
+    res = subprocess.run([*oodsim_cmd, "bench", "--scenario", "no-such-sea"], capture_output=True, text=True)
+    assert res.returncode == 2 and "no-such-sea" in res.stderr and "Traceback" not in res.stderr

@@ -118,17 +118,7 @@ def run(args) -> int:
         return 0
     scenario = traffic_scenario(args.ships, seed=args.seed, duration=args.duration)
     sim = Simulation(scenario, SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz))
-    bar = None
-    if not args.quiet:
-        from tqdm import tqdm
-
-        bar = tqdm(total=int(args.duration), unit="sim s", desc=f"{args.ships} ships", file=sys.stderr, leave=False)
-    acc = time_phases(sim) if args.phases else None
-    start = time.perf_counter()
-    sim.run(args.duration, progress=(lambda t: bar.update(int(t) - bar.n)) if bar else None)
-    wall = time.perf_counter() - start
-    if bar:
-        bar.close()
+    wall, acc = _timed_run(sim, args, f"{args.ships} ships")
     decisions = args.ships * sim.stats.decision_cycles
     result = {
         "ships": args.ships, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
@@ -154,6 +144,23 @@ def run(args) -> int:
     return 0
 
 
+def _timed_run(sim, args, label: str):
+    """Run `args.duration` simulated seconds (progress bar unless --quiet); (wall seconds, phase
+    accumulators or None)."""
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=int(args.duration), unit="sim s", desc=label, file=sys.stderr, leave=False)
+    acc = time_phases(sim) if args.phases else None
+    start = time.perf_counter()
+    sim.run(args.duration, progress=(lambda t: bar.update(int(t) - bar.n)) if bar else None)
+    wall = time.perf_counter() - start
+    if bar:
+        bar.close()
+    return wall, acc
+
+
 def _machine() -> str:
     return f"{platform.processor() or platform.machine()}, {platform.system()} {platform.release()}"
 
@@ -167,17 +174,7 @@ def _run_scenario(args, scenario) -> int:
     if args.physics_hz is not None:
         opt.physics_hz = args.physics_hz
     sim = Simulation(scenario, opt)
-    bar = None
-    if not args.quiet:
-        from tqdm import tqdm
-
-        bar = tqdm(total=int(args.duration), unit="sim s", desc=scenario.name, file=sys.stderr, leave=False)
-    acc = time_phases(sim) if args.phases else None
-    start = time.perf_counter()
-    sim.run(args.duration, progress=(lambda t: bar.update(int(t) - bar.n)) if bar else None)
-    wall = time.perf_counter() - start
-    if bar:
-        bar.close()
+    wall, acc = _timed_run(sim, args, scenario.name)
     n = len(sim.fleet)
     result = {
         "scenario": scenario.name, "ships": n, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
