@@ -239,3 +239,37 @@ def test_shore_inside_her_advance_and_no_turn_fits_takes_way_off(eng):
     o = OODEngine("lake").decide(0.0, one(heading=0.0, td=AOR_TD),
                                  shore=rays(300.0, 300.0, 300.0, 700.0, 1000.0, 1200.0, ahead=400.0, fwd=400.0))
     assert o[0].heading == pytest.approx(90.0) and o[0].speed == 15.0
+
+
+# The island's NW corner (lake seeds 4, 6 and 28; scenario lake-island-corner): the oiler heading
+# 147 between the west shore and the island, the corner 1,000 yd on her port bow (303 rel).  Both
+# turning circles fit; the longest ray is the port beam's (past the corner, along the island's
+# face), so the old rules turned her 90 to port, across the corner, and her advance put her on it.
+def test_both_circles_fitting_she_turns_away_from_the_near_point_on_the_bow(eng):
+    o = eng.decide(0.0, one(heading=146.8, td=AOR_TD),
+                   shore=rays(BIG, 1048.0, 1118.0, 2981.0, 2009.0, 1259.0, ahead=5557.0, fwd=1000.0,
+                              fwd_rel=303.0))
+    assert len(o) == 1 and o[0].rules == ["shore-flank-near-flag", "shore-near-steer-open-side"]
+    assert o[0].heading == pytest.approx(176.8)  # starboard 30: open beyond 2,460 yd
+    assert "turn 30° to starboard" in o[0].why
+
+
+def test_a_near_point_dead_ahead_or_beyond_the_limit_leaves_the_side_to_the_rays(eng):
+    # the same rays with the point within shore-away-min-rel of the bow, or beyond the limit: the
+    # side with the longest ray (port), as before
+    for fwd, rel in ((1000.0, 358.0), (1.05 * 2 * AOR_TD, 303.0)):
+        o = OODEngine("lake").decide(0.0, one(heading=146.8, td=AOR_TD),
+                                     shore=rays(BIG, 1048.0, 1118.0, 2981.0, 2009.0, 1259.0, ahead=5557.0,
+                                                fwd=fwd, fwd_rel=rel))
+        assert o[0].heading == pytest.approx(56.8)
+
+
+def test_lake_island_corner_scenario_does_not_ground(oodsim_cmd, tmp_path):
+    # deterministic: the old rules turned her to port and grounded her on the corner at t = 214 s
+    import json
+    import subprocess
+    res = subprocess.run([*oodsim_cmd, "run", "lake-island-corner", "--out", str(tmp_path), "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout.strip().splitlines()[-1])
+    assert s["complete"] and s["groundings"] == 0 and s["sim_seconds"] == 600.0

@@ -58,8 +58,8 @@
 (deffunction shore-open-turn "Signed open-side turn (deg) for ?o (open-side-turn); if that would
   reverse a shore turn under way (not-reversing), the open-side turn on the side she is turning to:
   a turn under way is re-evaluated on its own side, not dropped."
-  (?o ?heading ?ordered ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
-  (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
+  (?o ?heading ?ordered ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
+  (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
   (if (not-reversing ?o ?heading ?ordered ?tu) then ?tu
    else (open-turn-on (turn-dir ?heading ?ordered) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)))
 
@@ -92,11 +92,13 @@
    outranked by a usable zone proposal."
   (declare (salience ?*shore-open*))
   (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
-           (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
+           (shore (own ?o) (ahead-range ?a) (fwd-range ?f) (fwd-rel-bearing ?fr-rel)
+                  (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh) (tactical-diameter ?td)))
   =>
-  (bind ?tu (shore-open-turn ?o ?h ?oh ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td))
+  (bind ?tu (shore-open-turn ?o ?h ?oh ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
+                             (shore-away-side ?f ?fr-rel ?lim)))
   ;; the shore ahead inside her advance: the whole 90 degrees at once (the rudder held over, not
   ;; eased at each 30-degree step), and stop if that turn's circle does not fit
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)))

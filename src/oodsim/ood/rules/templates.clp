@@ -60,6 +60,8 @@
   ?*shore-fit-factor* = 1.2   ; a turning circle fits a side when its rays clear this * TD * sin(ray)
   ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
                               ; turning circle fits: stop (take way off, Rule 8 e)
+  ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
+                              ; side of an open-side turn when both circles fit or neither (away)
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
   ?*beacon-d-from* = 340.0    ; deg true: headings from here ...
   ?*beacon-d-to* = 160.0      ; ... to here steer at beacon D in zones IV-V, else beacon F
@@ -280,15 +282,28 @@
    else (and (>= ?p30 (* 0.5 ?m)) (>= ?p60 (* 0.866 ?m)) (>= ?p90 ?m))))
 
 (deffunction open-side-turn "Signed turn (deg) toward the side whose turning circle fits (turn-fits),
-  or, when both or neither fit, the side with more open water: the smallest of 30/60/90 whose ray is
-  clear beyond ?need."
-  (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  or, when both or neither fit, side ?away when it is not 0 (+1 starboard, -1 port: away from a near
+  point of land on the bow, see shore-away-side), else the side with more open water: the smallest
+  of 30/60/90 whose ray is clear beyond ?need."
+  (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
   (bind ?fs (turn-fits 1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
   (bind ?fp (turn-fits -1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
   (open-turn-on (if (and ?fs (not ?fp)) then 1
                  else (if (and ?fp (not ?fs)) then -1
-                 else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1)))
+                 else (if (<> ?away 0) then ?away
+                 else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1))))
                 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+
+;; Beyond the seed: the longest ray may be a beam ray sliding past the point of land that raised
+;; the alarm; turning to that side swings her bow across the point, and her advance carries her onto
+;; it (lake seeds 4 and 6, the island's NW corner).  When both circles fit (or neither), turn away
+;; from the nearest shore point forward of the beam if it is inside the limit.
+(deffunction shore-away-side "+1 (starboard) or -1 (port): away from the nearest shore point
+  forward of the beam (?fwd yd at ?fwd-rel deg relative) when it is nearer than ?lim and more than
+  shore-away-min-rel degrees off the bow; else 0."
+  (?fwd ?fwd-rel ?lim)
+  (bind ?r (norm180 ?fwd-rel))
+  (if (and (< ?fwd ?lim) (> (abs ?r) ?*shore-away-min-rel*)) then (- 0 (sign ?r)) else 0))
 
 (deffunction shore-stop-speed "Speed (kt) of a shore turn ?tu: 0 (stop: take way off, Rule 8 e) when
   the shore ahead ?ahead is nearer than shore-stop-factor * ?td (about her advance) and the turn's
