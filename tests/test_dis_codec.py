@@ -180,3 +180,42 @@ def test_opendis_unpatched_sends_no_valid_pdu():
     with pytest.raises(struct.error):
         p.serialize(DataOutputStream(io.BytesIO()))
     assert np.isclose(timestamp.SECONDS_PER_UNIT, 1.6763806343e-6)
+
+
+def _random_entity_state(rng):
+    ints = lambda n, hi: rng.integers(0, hi, n).tolist()  # noqa: E731
+    return EntityState(
+        EntityId(*ints(3, 65536)), EntityType(*ints(7, 256)), int(rng.integers(256)), tuple(rng.normal(0, 1e6, 3)),
+        tuple(rng.normal(0, 10, 3).astype(np.float32).tolist()), tuple(rng.normal(0, 3, 3).tolist()),
+        int(rng.integers(2**32)), int(rng.integers(256)), tuple(rng.normal(0, 1, 3).tolist()),
+        tuple(rng.normal(0, 1, 3).tolist()), "".join(chr(c) for c in ints(int(rng.integers(0, 15)), 300)),
+        int(rng.integers(256)), int(rng.integers(2**32)), None if rng.random() < 0.5 else EntityType(*ints(7, 256)),
+        int(rng.integers(256)), int(rng.integers(2**32)))
+
+
+def test_entity_state_struct_path_matches_opendis():
+    """Entity State PDUs skip opendis (struct, ~10x faster): same bytes out, same records or drop reasons in."""
+    rng = np.random.default_rng(7)
+
+    def decode(data, reference):
+        try:
+            return [codec.decode_pdu(h, chunk, opendis=reference) for h, chunk in codec.split(data)]
+        except codec.DecodeError as exc:
+            return exc.reason
+
+    for _ in range(2000):
+        pdu = _random_entity_state(rng)
+        good = codec.encode(pdu)
+        assert good == codec.encode_opendis(pdu)
+        for _ in range(3):
+            bad = bytearray(good)
+            for _ in range(int(rng.integers(0, 6))):
+                bad[int(rng.integers(len(bad)))] = int(rng.integers(256))
+            if rng.random() < 0.3:  # a wild float where a vector is
+                off = int(rng.choice([28, 40, 48, 56, 64, 68, 72, 84, 88, 92, 100, 104, 108]))
+                bad[off:off + 4] = struct.pack(">f", float(rng.choice([np.nan, np.inf, -np.inf, 1e38])))
+            assert decode(bytes(bad), False) == decode(bytes(bad), True)
+    pdu = entity_state_pdu()
+    pdu.entity_id = EntityId(70000, 1, 1)
+    with pytest.raises(ValueError):
+        codec.encode_opendis(pdu)

@@ -2,7 +2,9 @@
 
 Each worker owns every P-th ship of the same traffic, publishes them as Entity State PDUs and sees the
 others' ships as DIS contacts; all are paced against the wall clock (real time), so the question is
-whether each keeps up.
+whether each keeps up.  The link runs once per decision cycle (DisObserver's default) and bundles each
+cycle's Entity State PDUs into datagrams of up to BUNDLE_BYTES, so a heartbeat of thousands of ships
+is a few hundred datagrams, not thousands, in each receiver's socket buffer.
 """
 
 from __future__ import annotations
@@ -10,6 +12,18 @@ from __future__ import annotations
 import multiprocessing as mp
 import random
 import time
+
+BUNDLE_BYTES = 1440  # 10 Entity State PDUs per datagram
+
+
+def udp_receive_drops() -> int | None:
+    """Datagrams this host's kernel dropped for full socket receive buffers so far (Udp RcvbufErrors)."""
+    try:
+        with open("/proc/net/snmp") as f:
+            rows = [line.split() for line in f if line.startswith("Udp:")]
+        return int(rows[1][rows[0].index("RcvbufErrors")])
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 class _RemoteCount:
@@ -40,7 +54,7 @@ def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, 
     scenario.entities = scenario.entities[k::parts]
     sim = Simulation(scenario, SimOptions(physics_hz=physics_hz, decision_hz=decision_hz))
     link = DisLink(Frame(*OPEN_WATER_ORIGIN), port=port, application=2000 + k,
-                   timeouts={c: 30.0 for c in ("CG", "CV", "AOR")})
+                   timeouts={c: 30.0 for c in ("CG", "CV", "AOR")}, bundle_bytes=BUNDLE_BYTES)
     sim.observers.append(DisObserver(link))
     heard = _RemoteCount()
     sim.observers.append(heard)
@@ -65,11 +79,13 @@ def run_split(ships: int, parts: int, duration: float, physics_hz: float, decisi
     procs = [ctx.Process(target=_worker, args=(k, parts, ships, duration, physics_hz, decision_hz, seed, port, out,
                                                ready))
              for k in range(parts)]
+    drops0 = udp_receive_drops()
     for p in procs:
         p.start()
     results = [out.get(timeout=max(600.0, 20 * duration)) for _ in procs]
     for p in procs:
         p.join()
+    drops1 = udp_receive_drops()
     results.sort(key=lambda r: r["worker"])
     wall = max(r["wall_seconds"] for r in results)
     decisions = sum(r["decisions"] for r in results)
@@ -79,5 +95,8 @@ def run_split(ships: int, parts: int, duration: float, physics_hz: float, decisi
         "physics_hz": physics_hz, "decision_hz": decision_hz,
         "ship_decisions_per_s": round(decisions / wall, 1),
         "baseline_ship_decisions_per_s": None, "speedup_vs_baseline": None,
-        "collisions": sum(r["collisions"] for r in results), "workers": results,
+        "collisions": sum(r["collisions"] for r in results),
+        # host-wide: every UDP socket's overflows during the run (ours, and anyone else's on this machine)
+        "udp_receive_drops": None if drops0 is None or drops1 is None else drops1 - drops0,
+        "workers": results,
     }

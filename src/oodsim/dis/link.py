@@ -15,17 +15,20 @@ class DisLink:
 
     Each step: ``remote = link.step(t, ids, classes, x, y, z, heading, speed, ...)`` publishes our
     state (send policy applied), drains the socket and returns the remote entities at time t.
+    ``bundle_bytes`` > 0 packs each step's Entity State PDUs into datagrams of up to that many bytes
+    (PDU bundling; the receiver splits them); 0 sends one PDU per datagram.
     """
 
     def __init__(self, frame: geo.Frame, *, address: str = net.DEFAULT_ADDRESS, port: int = net.DEFAULT_PORT,
                  exercise: int = 1, site: int = 1, application: int | None = None,
-                 timeouts: dict[str, float] | None = None, loss: float = 0.0, seed: int | None = None):
+                 timeouts: dict[str, float] | None = None, loss: float = 0.0, seed: int | None = None,
+                 bundle_bytes: int = 0):
         self.application = int(application) if application is not None else net.default_application()
         self.receiver = Receiver(frame, address=address, port=port, exercise=exercise, site=site,
                                  application=self.application, timeouts=timeouts)
         self.publisher = Publisher(frame, address=address, port=port, exercise=exercise, site=site,
                                    application=self.application, loss=loss, seed=seed,
-                                   resolve_remote=self.receiver.entity_id_of)
+                                   resolve_remote=self.receiver.entity_id_of, bundle_bytes=bundle_bytes)
 
     def step(self, t: float, ids: Sequence[str], classes: Sequence[str], x, y, z, heading, speed,
              **kw) -> RemoteTracks:

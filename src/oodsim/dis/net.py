@@ -16,7 +16,7 @@ from ..errors import UserError
 DEFAULT_ADDRESS = "127.255.255.255"
 DEFAULT_PORT = 3000
 LOOPBACK_IF = "127.0.0.1"
-RECV_BUFFER = 1 << 20
+RECV_BUFFER = 8 << 20  # asked for; the kernel caps it at net.core.rmem_max (and doubles that)
 
 
 def check_address(address: str, what: str = "--dis-address") -> ipaddress.IPv4Address:

@@ -1,4 +1,5 @@
-"""Connects a running simulation to a DIS exercise: publish our entities each step, hear remote ones."""
+"""Connects a running simulation to a DIS exercise: publish our entities, hear remote ones, once per
+decision cycle by default (the OOD reads remote entities only when it decides)."""
 
 from __future__ import annotations
 
@@ -8,13 +9,25 @@ from .link import DisLink
 
 
 class DisObserver:
-    """Each physics step: publish ships and air entities (send policy applied), then hand remote entities
-    to the sim.  A SAM `launch` sends a Fire PDU, its `impact` or `miss` a Detonation PDU."""
+    """Every ``every`` physics steps: publish ships and air entities (send policy applied), then hand remote
+    entities to the sim.  A SAM `launch` sends a Fire PDU, its `impact` or `miss` a Detonation PDU.
 
-    def __init__(self, link: DisLink):
+    ``every=None`` (the default) is ``sim.steps_per_decision``: the link runs after the physics step that
+    ends at a decision time, so ``sim.remote`` is dead-reckoned to the very time the OOD decides and the
+    incident checks run.  The send policy is applied at that rate (10 Hz by default): heartbeats stay
+    5 s, a DR error above the threshold goes out at the next cycle.  ``every=1`` is every physics step.
+    """
+
+    def __init__(self, link: DisLink, every: int | None = None):
+        if every is not None and int(every) < 1:
+            raise ValueError(f"every={every}: expected a whole number of physics steps >= 1")
         self.link = link
+        self.every = None if every is None else int(every)
 
     def on_step(self, sim) -> None:
+        every = self.every or getattr(sim, "steps_per_decision", 1)
+        if sim.k % every:
+            return
         f, s = sim.fleet, sim.fleet.state
         zeros = np.zeros(len(f))
         ids, classes = list(f.ids), list(f.classes)

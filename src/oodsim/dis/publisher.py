@@ -5,6 +5,9 @@ the last one (heartbeat), (c) the position a receiver dead-reckons from the last
 algorithm, is more than 1 m from the true one, or (d) the dead-reckoned orientation is more than
 3 deg off.  An entity that leaves (absent from a step, :meth:`remove`, :meth:`close`) gets a final
 PDU with the deactivated appearance bit.  Fire and Detonation PDUs share one event id per shot.
+
+A step is vectorised over all entities (the per-entity lookups are cached while the id list repeats);
+only the PDUs that are due are built and encoded, optionally bundled several to a datagram.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ HEARTBEAT_S = 5.0
 POSITION_THRESHOLD_M = 1.0
 ORIENTATION_THRESHOLD_DEG = 3.0
 _F32 = np.float32
+_KIND = {EntityState: "entity_state", Fire: "fire", Detonation: "detonation"}
 
 
 class Publisher:
@@ -34,7 +38,7 @@ class Publisher:
                  orientation_threshold_deg: float = ORIENTATION_THRESHOLD_DEG, absolute_time: bool = False,
                  drm: dict[str, int] | None = None, loss: float = 0.0, seed: int | None = None,
                  sock: socket.socket | None = None,
-                 resolve_remote: Callable[[str], EntityId | None] | None = None):
+                 resolve_remote: Callable[[str], EntityId | None] | None = None, bundle_bytes: int = 0):
         self.frame = frame
         self.exercise, self.site = int(exercise), int(site)
         self.application = int(application) if application is not None else net.default_application()
@@ -46,6 +50,9 @@ class Publisher:
         self.loss = float(loss)
         self._rng = np.random.default_rng(seed)
         self.resolve_remote = resolve_remote
+        if bundle_bytes and not enums.PDU_SIZE[enums.PDU_ENTITY_STATE] <= int(bundle_bytes) <= enums.MAX_PDU_SIZE:
+            raise ValueError(f"bundle_bytes={bundle_bytes}: expected 0 (no bundling) or 144-{enums.MAX_PDU_SIZE}")
+        self.bundle_bytes = int(bundle_bytes)
         if sock is None:
             self._sock, self.destination = net.sender(address, port)
         else:
@@ -58,6 +65,7 @@ class Publisher:
         self._targets: dict[str, EntityId] = {}
         self._event_number = 0
         self._last_t = 0.0
+        self._step_cache = None  # (ids, classes, per-entity arrays) of the last step
         self._alloc(16)
         self.stats = {"entity_state": 0, "fire": 0, "detonation": 0, "lost_on_purpose": 0, "send_errors": 0, "bytes": 0}
         self.sent_by_entity: dict[str, int] = {}
@@ -105,22 +113,66 @@ class Publisher:
     def _stamp(self, t: float) -> int:
         return timestamp.absolute_now() if self.absolute_time else timestamp.encode(t)
 
-    def _send(self, pdu, our_id: str | None = None) -> None:
-        data = codec.encode(pdu)
-        kind = {EntityState: "entity_state", Fire: "fire", Detonation: "detonation"}[type(pdu)]
-        self.stats[kind] += 1
+    def _count(self, pdu, our_id: str | None) -> bool:
+        """Count a PDU as sent; False if it is to be lost on purpose."""
+        self.stats[_KIND[type(pdu)]] += 1
         if our_id is not None:
             self.sent_by_entity[our_id] = self.sent_by_entity.get(our_id, 0) + 1
         if self.loss > 0.0 and self._rng.random() < self.loss:
             self.stats["lost_on_purpose"] += 1
-            return
+            return False
+        return True
+
+    def _emit(self, data: bytes) -> None:
         try:
             self._sock.sendto(data, self.destination)
             self.stats["bytes"] += len(data)
         except OSError:
             self.stats["send_errors"] += 1
 
+    def _send(self, pdu, our_id: str | None = None) -> None:
+        data = codec.encode(pdu)
+        if self._count(pdu, our_id):
+            self._emit(data)
+
+    def _send_all(self, items) -> None:
+        """Send (pdu, our_id) pairs in order; bundled up to ``bundle_bytes`` per datagram if set."""
+        bundle, size, limit = [], 0, self.bundle_bytes
+        for pdu, our_id in items:
+            data = codec.encode(pdu)
+            if not self._count(pdu, our_id):
+                continue
+            if not limit:
+                self._emit(data)
+                continue
+            if size + len(data) > limit:  # PDU bundling: back-to-back PDUs in one datagram up to the limit
+                self._emit(b"".join(bundle))
+                bundle, size = [], 0
+            bundle.append(data)
+            size += len(data)
+        if bundle:
+            self._emit(b"".join(bundle))
+
     # ------------------------------------------------------------ the per-step call
+    def _entities(self, t: float, ids: list[str], classes: Sequence[str]) -> tuple:
+        """Slots, DR algorithms, entity types and forces of this step's id list (cached while it repeats);
+        entities live before and absent now get their final PDU first."""
+        cached = self._step_cache
+        if cached is not None and cached[0] == ids and cached[1] == classes:
+            return cached[2]
+        self._send_all((self._deactivate(t, gone), gone) for gone in sorted(self._live - set(ids)))
+        slots = np.array([self.entity_id(i).entity - 1 for i in ids], dtype=np.intp)
+        infos = []
+        for i, c in zip(ids, classes):
+            self._classes[i] = c
+            self._live.add(i)
+            infos.append(enums.class_info(c))
+        drm = np.array([self.drm_override.get(c, info.drm) for c, info in zip(classes, infos)], dtype=np.int64)
+        ents = (slots, drm, [info.entity_type for info in infos], [info.force for info in infos],
+                [self.entity_id(i) for i in ids])
+        self._step_cache = (list(ids), list(classes), ents)
+        return ents
+
     def step(self, t: float, ids: Sequence[str], classes: Sequence[str], x, y, z, heading, speed, *,
              course=None, climb=0.0, pitch=0.0, roll=0.0) -> int:
         """Publish one simulation step; returns the number of Entity State PDUs sent.
@@ -129,21 +181,18 @@ class Publisher:
         ground (horizontal); climb: knots upward.  Course defaults to heading.  Entities published
         before and absent now get their final (deactivated) PDU.
         """
-        ids = list(ids)
+        ids = ids if isinstance(ids, list) else list(ids)
+        classes = classes if isinstance(classes, list) else list(classes)
         self._last_t = t
-        for gone in sorted(self._live - set(ids)):
-            self.remove(t, gone)
         n = len(ids)
         if n == 0:
+            self._send_all((self._deactivate(t, gone), gone) for gone in sorted(self._live))
             return 0
+        slots, drm_of, types, forces, eids = self._entities(t, ids, classes)
         shape = (n,)
         x, y, z, heading, speed, climb, pitch, roll = (
             np.broadcast_to(np.asarray(v, dtype=float), shape) for v in (x, y, z, heading, speed, climb, pitch, roll))
         course = heading if course is None else np.broadcast_to(np.asarray(course, dtype=float), shape)
-        slots = np.array([self.entity_id(i).entity - 1 for i in ids])
-        for i, c in zip(ids, classes):
-            self._classes[i] = c
-            self._live.add(i)
 
         p = self.frame.to_ecef(x, y, z)
         hs = units.kts_to_ms(speed)
@@ -154,11 +203,14 @@ class Publisher:
         # rates from the previous step (finite differences) feed the DR parameters
         dt_prev = t - self._prev_t[slots]
         ok = np.isfinite(dt_prev) & (dt_prev > 0)
-        w = np.zeros((n, 3))
-        a = np.zeros((n, 3))
-        if ok.any():
-            w[ok] = deadreckon.angular_velocity(self._prev_c[slots[ok]], c[ok], dt_prev[ok])
-            a[ok] = (v[ok] - self._prev_v[slots[ok]]) / dt_prev[ok, None]
+        if ok.all():  # the usual step: every entity was in the previous one
+            w = deadreckon.angular_velocity(self._prev_c[slots], c, dt_prev)
+            a = (v - self._prev_v[slots]) / dt_prev[:, None]
+        else:
+            w, a = np.zeros((n, 3)), np.zeros((n, 3))
+            if ok.any():
+                w[ok] = deadreckon.angular_velocity(self._prev_c[slots[ok]], c[ok], dt_prev[ok])
+                a[ok] = (v[ok] - self._prev_v[slots[ok]]) / dt_prev[ok, None]
         self._prev_t[slots], self._prev_c[slots], self._prev_v[slots] = t, c, v
         self._true_p[slots], self._true_v[slots] = p, v
 
@@ -172,30 +224,30 @@ class Publisher:
         pos_err = np.linalg.norm(p - p_dr, axis=-1)
         ori_err = deadreckon.angle_between(c, c_dr)
         need = never | (dts >= self.heartbeat_s - 1e-9) | (pos_err > self.pos_thr) | (ori_err > self.ori_thr)
+        due = np.flatnonzero(need)
+        if not len(due):
+            return 0
 
-        psi, theta, phi = geo.dcm_to_euler(c)
-        stamp = self._stamp(t)
-        sent = 0
-        for k in np.flatnonzero(need):
-            our_id, slot = ids[k], slots[k]
-            info = enums.class_info(self._classes[our_id])
-            drm = self.drm_override.get(self._classes[our_id], info.drm)
-            acc = a[k] if drm in (DRM_RVW, DRM_FVW) else np.zeros(3)
-            pdu = EntityState(
-                entity_id=self.entity_id(our_id), entity_type=info.entity_type, force=info.force,
-                location=tuple(p[k]), velocity=tuple(v[k].astype(_F32)),
-                orientation=tuple(np.array([psi[k], theta[k], phi[k]], dtype=_F32)),
-                drm=drm, acceleration=tuple(acc.astype(_F32)), angular_velocity=tuple(w[k].astype(_F32)),
-                marking=our_id, exercise=self.exercise, timestamp=stamp)
-            self._send(pdu, our_id)
-            sent += 1
-            # remember exactly what the receiver got (float32 on the wire)
-            self._sent_t[slot], self._sent_drm[slot], self._sent_p[slot] = t, drm, p[k]
-            self._sent_v[slot] = np.asarray(pdu.velocity, dtype=float)
-            self._sent_a[slot] = np.asarray(pdu.acceleration, dtype=float)
-            self._sent_w[slot] = np.asarray(pdu.angular_velocity, dtype=float)
-            self._sent_c[slot] = geo.euler_to_dcm(*(float(o) for o in pdu.orientation))
-        return sent
+        # the due entities only: their values as float32 on the wire, then one PDU each
+        sl, drm = slots[due], drm_of[due]
+        euler = np.stack(geo.dcm_to_euler(c[due]), axis=-1).astype(_F32)
+        vel = v[due].astype(_F32)
+        acc = np.where(np.isin(drm, (DRM_RVW, DRM_FVW))[:, None], a[due], 0.0).astype(_F32)
+        ang = w[due].astype(_F32)
+        loc = p[due]
+        stamp, exercise = self._stamp(t), self.exercise
+        self._send_all(
+            (EntityState(entity_id=eids[k], entity_type=types[k], force=forces[k], location=tuple(pk),
+                         velocity=tuple(vk), orientation=tuple(ek), drm=dk, acceleration=tuple(ak),
+                         angular_velocity=tuple(wk), marking=ids[k], exercise=exercise, timestamp=stamp), ids[k])
+            for k, pk, vk, ek, ak, wk, dk in zip(due.tolist(), loc.tolist(), vel.tolist(), euler.tolist(),
+                                                 acc.tolist(), ang.tolist(), drm.tolist()))
+        # remember exactly what the receiver got (float32 on the wire)
+        self._sent_t[sl], self._sent_drm[sl], self._sent_p[sl] = t, drm, loc
+        self._sent_v[sl], self._sent_a[sl], self._sent_w[sl] = vel, acc, ang
+        e = euler.astype(float)
+        self._sent_c[sl] = geo.euler_to_dcm(e[:, 0], e[:, 1], e[:, 2])
+        return len(due)
 
     publish = step  # the name the run loop may prefer
 
@@ -203,7 +255,13 @@ class Publisher:
         """Final Entity State PDU (deactivated appearance bit) for an entity that leaves; False if not live."""
         if our_id not in self._live:
             return False
+        self._send(self._deactivate(t, our_id), our_id)
+        return True
+
+    def _deactivate(self, t: float, our_id: str) -> EntityState:
+        """The final PDU of a live entity, which is no longer live."""
         self._live.discard(our_id)
+        self._step_cache = None
         slot = self.entity_id(our_id).entity - 1
         info = enums.class_info(self._classes[our_id])
         psi, theta, phi = geo.dcm_to_euler(self._prev_c[slot])
@@ -212,9 +270,8 @@ class Publisher:
             location=tuple(self._true_p[slot]), velocity=(0.0, 0.0, 0.0), orientation=(psi, theta, phi),
             appearance=enums.APPEARANCE_DEACTIVATED, drm=enums.DRM_STATIC, marking=our_id,
             exercise=self.exercise, timestamp=self._stamp(t))
-        self._send(pdu, our_id)
         self._sent_t[slot], self._prev_t[slot] = -np.inf, np.nan
-        return True
+        return pdu
 
     # ------------------------------------------------------------ weapons
     def _munition(self) -> Munition:
@@ -276,9 +333,9 @@ class Publisher:
         return event
 
     def close(self, t: float | None = None) -> None:
-        """Deactivate every live entity, then close the socket."""
-        for our_id in sorted(self._live):
-            self.remove(self._last_t if t is None else t, our_id)
+        """Deactivate every live entity (bundled if ``bundle_bytes``), then close the socket."""
+        t = self._last_t if t is None else t
+        self._send_all((self._deactivate(t, our_id), our_id) for our_id in sorted(self._live))
         self._sock.close()
 
     def __enter__(self):

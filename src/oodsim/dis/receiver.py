@@ -5,11 +5,19 @@ algorithm (Annex E) at the local simulation time, dropped when deactivated or af
 (default 12 s = 2.4 heartbeats, 1278.1-2012 5.2.5 "ESPDU timeout"; configurable per class).
 Our own PDUs (same site and application) and other exercises are ignored.  Any datagram that is
 not a PDU we accept is counted under a reason and dropped; nothing here raises on bad input.
+
+Storage is struct-of-arrays: each track owns a slot in arrays of its last PDU's values (ECEF
+location, velocity, acceleration, angular velocity, Euler angles, receive time), written on
+receipt; :meth:`Receiver.snapshot` dead-reckons all of them with a few vectorised calls.  The
+per-track strings (ids, markings, classes) are rebuilt only when the set of tracks or one of
+those strings changes.
 """
 
 from __future__ import annotations
 
+import math
 import socket
+from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,31 +29,44 @@ from .pdus import Detonation, EntityId, EntityState, Fire
 TIMEOUT_S = 12.0
 DROP_REASONS = ("truncated", "malformed", "unknown_type", "oversized")
 
+# columns of Receiver._num: the received values of one track's latest PDU
+_P0, _V0, _A0, _W, _EUL, _T = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12), slice(12, 15), 15
+_NCOL = 16
+
 
 def _plausible(pdu: EntityState) -> bool:
     """Finite, within 10^8 m of Earth's centre, and rates a vehicle could have."""
-    return (np.linalg.norm(pdu.location) < 1e8 and max(map(abs, pdu.velocity + pdu.acceleration)) < 1e5
+    x, y, z = pdu.location
+    return (math.sqrt(x * x + y * y + z * z) < 1e8 and max(map(abs, pdu.velocity + pdu.acceleration)) < 1e5
             and max(map(abs, pdu.angular_velocity + pdu.orientation)) < 1e3)
 
 
-@dataclass
 class Track:
-    """The latest Entity State of one remote entity, as received."""
+    """The latest Entity State of one remote entity, as received.
 
-    key: EntityId
-    marking: str
-    cls: str
-    entity_type: enums.EntityType
-    force: int
-    drm: int
-    p0: np.ndarray
-    v0: np.ndarray
-    a0: np.ndarray
-    w: np.ndarray
-    c0: np.ndarray
-    t_recv: float
-    t_first: float
-    updates: int = 1
+    The strings and enumerations live here; the vectors (``p0``, ``v0``, ``a0``, ``w``, ``c0``,
+    ``t_recv``) are read from the receiver's arrays at the track's slot.
+    """
+
+    __slots__ = ("key", "marking", "cls", "entity_type", "force", "drm", "t_first", "updates", "slot", "_rx")
+
+    def __init__(self, rx: Receiver, key: EntityId, marking: str, cls: str, entity_type: enums.EntityType,
+                 force: int, drm: int, t_first: float, slot: int):
+        self._rx, self.key, self.marking, self.cls, self.entity_type = rx, key, marking, cls, entity_type
+        self.force, self.drm, self.t_first, self.updates, self.slot = force, drm, t_first, 1, slot
+
+    def _col(self, c):
+        return self._rx._num[self.slot, c].copy()
+
+    p0 = property(lambda self: self._col(_P0))
+    v0 = property(lambda self: self._col(_V0))
+    a0 = property(lambda self: self._col(_A0))
+    w = property(lambda self: self._col(_W))
+    c0 = property(lambda self: geo.euler_to_dcm(*self._rx._num[self.slot, _EUL]))
+    t_recv = property(lambda self: float(self._rx._num[self.slot, _T]))
+
+    def __repr__(self):
+        return f"Track({self.key}, {self.marking!r}, {self.cls}, updates={self.updates})"
 
 
 @dataclass
@@ -72,6 +93,33 @@ class RemoteTracks:
         return len(self.ids)
 
 
+class _View:
+    """The per-track strings of the live tracks in ``Receiver.tracks`` order, and their slots."""
+
+    __slots__ = ("slots", "ids", "keys", "markings", "classes", "force", "_names")
+
+    def __init__(self, tracks):
+        trs = list(tracks.values())
+        self.slots = np.fromiter((tr.slot for tr in trs), dtype=np.intp, count=len(trs))
+        self.keys = [tr.key for tr in trs]
+        self.markings = [tr.marking for tr in trs]
+        self.classes = [tr.cls for tr in trs]
+        self.force = np.fromiter((tr.force for tr in trs), dtype=int, count=len(trs))
+        ids = [m or f"DIS-{k}" for m, k in zip(self.markings, self.keys)]
+        n = Counter(ids)
+        self.ids = [f"{i}@{k}" if n[i] > 1 else i for i, k in zip(ids, self.keys)]
+        self._names = None
+
+    def entity_id_of(self, name: str) -> EntityId | None:
+        if self._names is None:  # the first track answering to a marking, DIS-key or marking@key wins
+            names: dict[str, EntityId] = {}
+            for m, k in zip(self.markings, self.keys):
+                for form in (m, f"DIS-{k}", f"{m}@{k}"):
+                    names.setdefault(form, k)
+            self._names = names
+        return self._names.get(name)
+
+
 class Receiver:
     """Listens on a UDP port and keeps the remote entities of one exercise."""
 
@@ -92,48 +140,86 @@ class Receiver:
         self.counts = dict.fromkeys(
             ("datagrams", "pdus", "entity_state", "fire", "detonation", "own", "other_exercise",
              "deactivated", "timed_out", *DROP_REASONS), 0)
+        # struct-of-arrays, one slot per track (freed slots are reused)
+        self._cap = 0
+        self._num = np.zeros((0, _NCOL))
+        self._c0 = np.zeros((0, 3, 3))
+        self._c_stale = np.zeros(0, bool)  # Euler angles newer than the cached DCM
+        self._drm = np.zeros(0, np.int64)
+        self._timeout = np.zeros(0)
+        self._free: list[int] = []
+        self._slot_key: list[EntityId | None] = []
+        self._view: _View | None = None
+        self._classes: dict[enums.EntityType, str] = {}
+        self._ned = geo.ned_to_ecef_matrix(frame.lat_deg, frame.lon_deg)  # our NED axes in ECEF
+
+    # ------------------------------------------------------------ slots
+    def _grow(self) -> None:
+        old, n = self._cap, max(64, 2 * self._cap)
+        for name, shape, dtype in (("_num", (_NCOL,), float), ("_c0", (3, 3), float), ("_c_stale", (), bool),
+                                   ("_drm", (), np.int64), ("_timeout", (), float)):
+            arr = np.zeros((n,) + shape, dtype)
+            arr[:old] = getattr(self, name)
+            setattr(self, name, arr)
+        self._slot_key += [None] * (n - old)
+        self._free.extend(range(n - 1, old - 1, -1))  # pop() hands out the lowest slot first
+        self._cap = n
+
+    def _drop(self, key: EntityId) -> None:
+        tr = self.tracks.pop(key)
+        self._slot_key[tr.slot] = None
+        self._free.append(tr.slot)
+        self._view = None
+
+    def _class_of(self, et: enums.EntityType) -> str:
+        cls = self._classes.get(et)
+        if cls is None:
+            cls = self._classes[et] = enums.guess_class(et)
+        return cls
 
     # ------------------------------------------------------------ input
     def poll(self, t: float) -> int:
         """Drain the socket (non-blocking), apply every datagram at time t, expire old tracks."""
         n = 0
+        recv, feed = self._sock.recv, self.feed
         while n < self.max_per_poll:
             try:
-                data = self._sock.recv(65536)
+                data = recv(65536)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
                 break
-            self.feed(data, t)
+            feed(data, t)
             n += 1
         self.expire(t)
         return n
 
     def feed(self, data: bytes, t: float) -> None:
         """Apply one datagram received at time t; bad ones are counted by reason, never raised."""
-        self.counts["datagrams"] += 1
+        counts = self.counts
+        counts["datagrams"] += 1
         try:
             chunks = codec.split(data)
         except codec.DecodeError as exc:
-            self.counts[exc.reason] += 1
+            counts[exc.reason] += 1
             return
         for header, chunk in chunks:
             try:
                 pdu = codec.decode_pdu(header, chunk)
             except codec.DecodeError as exc:
-                self.counts[exc.reason] += 1
+                counts[exc.reason] += 1
                 continue
-            self.counts["pdus"] += 1
+            counts["pdus"] += 1
             if pdu.exercise != self.exercise:
-                self.counts["other_exercise"] += 1
+                counts["other_exercise"] += 1
             elif isinstance(pdu, EntityState):
                 self._entity_state(pdu, t)
             else:
                 origin = pdu.event_id[:2]
                 if self.own is not None and tuple(origin) == self.own:
-                    self.counts["own"] += 1
+                    counts["own"] += 1
                     continue
-                self.counts["fire" if isinstance(pdu, Fire) else "detonation"] += 1
+                counts["fire" if isinstance(pdu, Fire) else "detonation"] += 1
                 self._events.append((t, pdu))
                 del self._events[:-self.keep_events]
 
@@ -148,21 +234,45 @@ class Receiver:
         self.counts["entity_state"] += 1
         if pdu.appearance & enums.APPEARANCE_DEACTIVATED:
             self.counts["deactivated"] += 1
-            self.tracks.pop(key, None)
+            if key in self.tracks:
+                self._drop(key)
             return
-        old = self.tracks.get(key)
-        self.tracks[key] = Track(
-            key=key, marking=pdu.marking, cls=enums.guess_class(pdu.entity_type), entity_type=pdu.entity_type,
-            force=pdu.force, drm=pdu.drm, p0=np.array(pdu.location), v0=np.array(pdu.velocity),
-            a0=np.array(pdu.acceleration), w=np.array(pdu.angular_velocity),
-            c0=geo.euler_to_dcm(*pdu.orientation), t_recv=t, t_first=old.t_first if old else t,
-            updates=old.updates + 1 if old else 1)
+        cls = self._class_of(pdu.entity_type)
+        tr = self.tracks.get(key)
+        if tr is None:
+            if not self._free:
+                self._grow()
+            slot = self._free.pop()
+            self._slot_key[slot] = key
+            self.tracks[key] = tr = Track(self, key, pdu.marking, cls, pdu.entity_type, pdu.force, pdu.drm, t, slot)
+            self._view = None
+        else:
+            if tr.marking != pdu.marking or tr.cls != cls or tr.force != pdu.force:
+                tr.marking, tr.cls, tr.force = pdu.marking, cls, pdu.force
+                self._view = None
+            tr.entity_type, tr.drm = pdu.entity_type, pdu.drm
+            tr.updates += 1
+            slot = tr.slot
+        self._num[slot] = pdu.location + pdu.velocity + pdu.acceleration + pdu.angular_velocity + pdu.orientation + (t,)
+        self._c_stale[slot] = True
+        self._drm[slot] = pdu.drm
+        self._timeout[slot] = self.timeouts.get(cls, self.timeout_s)
+
+    def _live(self) -> _View:
+        if self._view is None:
+            self._view = _View(self.tracks)
+        return self._view
 
     def expire(self, t: float) -> None:
         """Drop tracks not refreshed within their timeout (per class, else the default)."""
-        for key in [k for k, tr in self.tracks.items() if t - tr.t_recv > self.timeouts.get(tr.cls, self.timeout_s)]:
-            del self.tracks[key]
-            self.counts["timed_out"] += 1
+        if not self.tracks:
+            return
+        slots = self._live().slots
+        old = t - self._num[slots, _T] > self._timeout[slots]
+        if old.any():
+            for slot in slots[old]:
+                self._drop(self._slot_key[slot])
+                self.counts["timed_out"] += 1
 
     def events(self) -> list[tuple[float, Fire | Detonation]]:
         """Fire/Detonation PDUs of other applications since the last call, with receive times."""
@@ -178,36 +288,38 @@ class Receiver:
     def snapshot(self, t: float) -> RemoteTracks:
         """All live remote entities dead-reckoned to time t, in the local plane (yards, kts, deg)."""
         self.expire(t)
-        trs = list(self.tracks.values())
-        if not trs:
+        if not self.tracks:
             return RemoteTracks()
-        drm = np.array([tr.drm for tr in trs])
-        dt = np.array([t - tr.t_recv for tr in trs])
-        p = deadreckon.position(drm, np.stack([tr.p0 for tr in trs]), np.stack([tr.v0 for tr in trs]),
-                                np.stack([tr.a0 for tr in trs]), dt)
-        c = deadreckon.orientation(drm, np.stack([tr.c0 for tr in trs]), np.stack([tr.w for tr in trs]), dt)
-        v = np.stack([tr.v0 for tr in trs])
-        moving_acc = np.isin(drm, deadreckon.ACCELERATING)[:, None]
-        v = v + moving_acc * np.stack([tr.a0 for tr in trs]) * dt[:, None]
+        view = self._live()
+        s = view.slots
+        stale = np.flatnonzero(self._c_stale)
+        if len(stale):  # DCMs of the Euler angles received since the last snapshot
+            e = self._num[stale, _EUL]
+            self._c0[stale] = geo.euler_to_dcm(e[:, 0], e[:, 1], e[:, 2])
+            self._c_stale[stale] = False
+        num = self._num[s]
+        drm = self._drm[s]
+        dt = t - num[:, _T]
+        p0, v0, a0 = num[:, _P0], num[:, _V0], num[:, _A0]
+        p = deadreckon.position(drm, p0, v0, a0, dt)
+        c = deadreckon.orientation(drm, self._c0[s], num[:, _W], dt)
+        accel = np.isin(drm, deadreckon.ACCELERATING)
+        v = np.where(accel[:, None], v0 + a0 * dt[:, None], v0)
         x, y, z = self.frame.from_ecef(p)
-        heading, pitch, roll = self.frame.euler_to_hpr(*geo.dcm_to_euler(c))
+        # heading/pitch/roll: Z-Y-X angles of C_ned->body = C_ecef->body C_ned->ecef (geo.euler_to_hpr)
+        psi, theta, phi = geo.dcm_to_euler(c @ self._ned)
         ve, vn, vu = self.frame.velocity_from_ecef(v)
-        markings = [tr.marking for tr in trs]
-        ids = [m or f"DIS-{tr.key}" for m, tr in zip(markings, trs)]
-        dup = {i for i in ids if ids.count(i) > 1}
-        ids = [f"{i}@{tr.key}" if i in dup else i for i, tr in zip(ids, trs)]
         return RemoteTracks(
-            ids=ids, keys=[tr.key for tr in trs], markings=markings, classes=[tr.cls for tr in trs],
-            force=np.array([tr.force for tr in trs]), x=x, y=y, z=z, heading=heading, pitch=pitch, roll=roll,
-            speed=units.ms_to_kts(np.hypot(ve, vn)), course=units.bearing_to(ve, vn), climb=units.ms_to_kts(vu),
-            age=dt)
+            ids=list(view.ids), keys=list(view.keys), markings=list(view.markings), classes=list(view.classes),
+            force=view.force.copy(), x=x, y=y, z=z, heading=units.norm360(np.degrees(psi)), pitch=np.degrees(theta),
+            roll=np.degrees(phi), speed=units.ms_to_kts(np.hypot(ve, vn)), course=units.bearing_to(ve, vn),
+            climb=units.ms_to_kts(vu), age=dt)
 
     def entity_id_of(self, our_view_id: str) -> EntityId | None:
         """The DIS entity id behind a remote id/marking (for Fire/Detonation targets)."""
-        for tr in self.tracks.values():
-            if tr.marking == our_view_id or f"DIS-{tr.key}" == our_view_id or f"{tr.marking}@{tr.key}" == our_view_id:
-                return tr.key
-        return None
+        if not self.tracks:
+            return None
+        return self._live().entity_id_of(our_view_id)
 
     def close(self) -> None:
         self._sock.close()
