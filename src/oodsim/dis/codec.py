@@ -7,10 +7,6 @@ capabilities (``b'0000'``) make ``serialize`` raise ``struct.error``, ``length``
 markings above 127 raise, and ``parse`` raises ``struct.error``/``ValueError`` on short or odd
 input.  This module sets those fields itself, checks the header before opendis sees the bytes and
 turns every failure into :class:`DecodeError` with a counted reason.
-
-Entity State PDUs, the traffic of every entity every few seconds, take a ``struct`` fast path with
-the same bytes and the same records as the opendis path (pinned by tests/test_dis_codec.py, which
-compares the two); Fire and Detonation go through opendis.
 """
 
 from __future__ import annotations
@@ -28,11 +24,6 @@ from .enums import EntityType
 from .pdus import Detonation, EntityId, EntityState, Fire, Header, Munition, Pdu
 
 _HEADER = struct.Struct(">BBBBIHBB")  # 6.2.66: version, exercise, type, family, timestamp, length, status, pad
-# Entity State PDU without variable parameters (7.2.2): header; entity id, force, # variable parameters;
-# entity type, alternative type; velocity (f32), location (f64), psi/theta/phi (f32); appearance;
-# DR parameters (algorithm, 15 other-parameter bytes, acceleration, angular velocity); marking; capabilities
-_ES = struct.Struct(">BBBBIHBB HHHBB BBHBBBB BBHBBBB 3f 3d 3f I B15x 3f 3f B11s I")
-assert _ES.size == 144
 
 
 class DecodeError(ValueError):
@@ -156,30 +147,8 @@ def _to_opendis(pdu: Pdu):
     raise TypeError(f"cannot encode {type(pdu).__name__}")
 
 
-def _encode_entity_state(pdu: EntityState) -> bytes:
-    """The struct path of :func:`encode` for an Entity State PDU (the bytes opendis would write)."""
-    alt = pdu.alt_entity_type or pdu.entity_type
-    try:
-        return _ES.pack(
-            enums.PROTOCOL_VERSION, int(pdu.exercise), enums.PDU_ENTITY_STATE, enums.FAMILY[enums.PDU_ENTITY_STATE],
-            int(pdu.timestamp) & 0xFFFFFFFF, _ES.size, 0, 0, *(int(v) for v in pdu.entity_id), int(pdu.force), 0,
-            *(int(v) for v in pdu.entity_type), *(int(v) for v in alt), *pdu.velocity, *pdu.location,
-            *pdu.orientation, int(pdu.appearance) & 0xFFFFFFFF, int(pdu.drm), *pdu.acceleration,
-            *pdu.angular_velocity, int(pdu.charset), bytes(marking_bytes(pdu.marking)),
-            int(pdu.capabilities) & 0xFFFFFFFF)
-    except struct.error as exc:  # a field out of its integer range
-        raise ValueError(f"cannot encode EntityState: {exc}") from None
-
-
 def encode(pdu: Pdu) -> bytes:
     """One PDU to its wire bytes (big-endian, 6.1.4), with the header's length field set."""
-    if type(pdu) is EntityState:
-        return _encode_entity_state(pdu)
-    return encode_opendis(pdu)
-
-
-def encode_opendis(pdu: Pdu) -> bytes:
-    """:func:`encode` through opendis for every kind (the reference the struct path is tested against)."""
     buf = io.BytesIO()
     try:
         _to_opendis(pdu).serialize(DataOutputStream(buf))
@@ -221,25 +190,8 @@ def _finite(*vals) -> bool:
     return all(math.isfinite(v) for v in vals)
 
 
-def _decode_entity_state(header: Header, data: bytes) -> EntityState:
-    """The struct path of :func:`decode_pdu` for a checked Entity State PDU (variable parameters ignored)."""
-    (_v, exercise, _t, _f, ts, _len, _st, _pad, site, app, ent, force, _nvar, *f) = _ES.unpack_from(data)
-    # f: entity type 0-6, alternative 7-13, velocity 14-16, location 17-19, orientation 20-22, appearance 23,
-    # algorithm 24, acceleration 25-27, angular velocity 28-30, character set 31, marking 32, capabilities 33
-    if not _finite(*f[14:23], *f[25:31]):
-        raise DecodeError("malformed", "non-finite vector")
-    return EntityState(
-        entity_id=EntityId(site, app, ent), entity_type=EntityType(*f[0:7]), force=force,
-        location=(f[17], f[18], f[19]), velocity=(f[14], f[15], f[16]), orientation=(f[20], f[21], f[22]),
-        appearance=f[23], drm=f[24], acceleration=(f[25], f[26], f[27]), angular_velocity=(f[28], f[29], f[30]),
-        marking=f[32].split(b"\0", 1)[0].decode("ascii", errors="replace"), charset=f[31], capabilities=f[33],
-        alt_entity_type=EntityType(*f[7:14]), exercise=exercise, timestamp=ts, header=header)
-
-
-def decode_pdu(header: Header, data: bytes, *, opendis: bool = False) -> Pdu:
-    """One PDU's bytes (as cut by :func:`split`) to our record; DecodeError on anything odd.
-
-    Entity State PDUs are unpacked with ``struct`` unless ``opendis`` (the reference path)."""
+def decode_pdu(header: Header, data: bytes) -> Pdu:
+    """One PDU's bytes (as cut by :func:`split`) to our record; DecodeError on anything odd."""
     kind = header.pdu_type
     if kind not in enums.PDU_SIZE:
         raise DecodeError("unknown_type", f"PDU type {kind}")
@@ -250,8 +202,6 @@ def decode_pdu(header: Header, data: bytes, *, opendis: bool = False) -> Pdu:
     nvar = data[19] if kind == enums.PDU_ENTITY_STATE else data[101] if kind == enums.PDU_DETONATION else 0
     if len(data) != enums.PDU_SIZE[kind] + 16 * nvar:  # each Variable Parameter record is 16 bytes (6.2.94)
         raise DecodeError("malformed", f"length {len(data)} disagrees with {nvar} variable parameters")
-    if kind == enums.PDU_ENTITY_STATE and not opendis:
-        return _decode_entity_state(header, data)
     cls = {enums.PDU_ENTITY_STATE: dis7.EntityStatePdu, enums.PDU_FIRE: dis7.FirePdu,
            enums.PDU_DETONATION: dis7.DetonationPdu}[kind]
     p = cls()
