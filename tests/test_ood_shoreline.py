@@ -207,17 +207,6 @@ def test_a_shore_turn_toward_open_water_is_kept(eng):
     assert o == []
 
 
-def test_lake_island_tip_scenario_does_not_ground(oodsim_cmd, tmp_path):
-    # the whole approach, deterministic: the old rules grounded her on the tip at t = 209 s
-    import json
-    import subprocess
-    res = subprocess.run([*oodsim_cmd, "run", "lake-island-tip", "--out", str(tmp_path), "--quiet"],
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, res.stderr
-    s = json.loads(res.stdout.strip().splitlines()[-1])
-    assert s["complete"] and s["groundings"] == 0 and s["sim_seconds"] == 600.0
-
-
 # Corners (lake seeds 3, 9, 11 with the island-tip change): the side with the longest ray may not
 # hold her turning circle, which passes the ray at relative bearing b at TD * sin(b).
 def test_the_open_side_is_the_one_her_turning_circle_fits(eng):
@@ -264,11 +253,14 @@ def test_a_near_point_dead_ahead_or_beyond_the_limit_leaves_the_side_to_the_rays
         assert o[0].heading == pytest.approx(56.8)
 
 
-def test_lake_island_corner_scenario_does_not_ground(oodsim_cmd, tmp_path):
-    # deterministic: the old rules turned her to port and grounded her on the corner at t = 214 s
+# Groundings found by `oodsim eval lake`, kept as deterministic scenarios: lake-island-tip (the old
+# rules grounded her on the island's tip at t = 209 s), lake-island-corner (turned to port onto the
+# NW corner at t = 214 s).
+@pytest.mark.parametrize("scenario", ["lake-island-tip", "lake-island-corner"])
+def test_grounding_scenarios_found_by_eval_no_longer_ground(oodsim_cmd, tmp_path, scenario):
     import json
     import subprocess
-    res = subprocess.run([*oodsim_cmd, "run", "lake-island-corner", "--out", str(tmp_path), "--quiet"],
+    res = subprocess.run([*oodsim_cmd, "run", scenario, "--out", str(tmp_path), "--quiet"],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout.strip().splitlines()[-1])
