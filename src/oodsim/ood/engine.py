@@ -240,6 +240,7 @@ class _FactTable:
         """Forget every fact (the caller retracts them or resets the environment)."""
         self.sig = None
         self.keys: list[tuple] = []
+        self.index: dict = {}  # key -> row
         self.facts: list = []
         self.last = np.zeros((0, len(self.num_slots)))
         self.last_sym: list = []
@@ -314,33 +315,35 @@ class _FactTable:
             raise RuntimeError(f"CLIPS could not modify {fact}")
 
     def _rekey(self, keys: list[tuple], num: np.ndarray, sym: list):
-        old = {k: i for i, k in enumerate(self.keys)}
-        if len(set(keys)) != len(keys):
+        """The set of facts changed: retract the gone, keep the staying (with what was last written to
+        them), assert the new.  O(facts) in dict lookups and one numpy gather, whatever the fleet size."""
+        old = self.index
+        index = {k: j for j, k in enumerate(keys)}
+        if len(index) != len(keys):
             raise ValueError(f"{self.tpl.name}: duplicate keys in one cycle")
-        for k in keys:
-            if k not in old:
-                for v in k:
-                    if not _ID_RE.match(v):
-                        raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
-        wanted = set(keys)
+        src = np.fromiter((old.get(k, -1) for k in keys), dtype=np.int64, count=len(keys))
+        added = np.flatnonzero(src < 0).tolist()
+        for j in added:
+            for v in keys[j]:
+                if not _ID_RE.match(v):
+                    raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
         for k, i in old.items():
-            if k not in wanted:
+            if k not in index:
                 if self.facts[i].exists:
                     self.facts[i].retract()
                 _release(self.facts[i])
-        facts, last, last_sym = [], num.copy(), list(sym)
-        for j, k in enumerate(keys):
-            i = old.get(k, -1)
-            if i >= 0:
-                facts.append(self.facts[i])
-                last[j] = self.last[i]
-                last_sym[j] = self.last_sym[i]
-            else:
-                slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, k)}
-                slots.update({s: float(v) for s, v in zip(self.num_slots, num[j].tolist())})
-                slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, sym[j])})
-                facts.append(self.tpl.assert_fact(**slots))
-        self.keys, self.facts, self.last, self.last_sym = list(keys), facts, last, last_sym
+        kept = src >= 0
+        last = num.copy()
+        last[kept] = self.last[src[kept]]
+        src_l = src.tolist()
+        facts = [self.facts[i] if i >= 0 else None for i in src_l]
+        last_sym = [self.last_sym[i] if i >= 0 else s for i, s in zip(src_l, sym)]
+        for j in added:
+            slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, keys[j])}
+            slots.update({s: float(v) for s, v in zip(self.num_slots, num[j].tolist())})
+            slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, sym[j])})
+            facts[j] = self.tpl.assert_fact(**slots)
+        self.keys, self.index, self.facts, self.last, self.last_sym = list(keys), index, facts, last, last_sym
 
 
 class OODEngine:
