@@ -11,7 +11,7 @@ from __future__ import annotations
 import inspect
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping
 
@@ -19,9 +19,8 @@ import clips
 import numpy as np
 
 from ..errors import UserError
-from .facts import (BIG, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, SHORE_RAY_REL_BEARINGS,  # noqa: F401
-                    THREAT, ZONE, Frame, Layout, changed_cells, contact_frame, keyed_frame, ship_frame,
-                    shore_frame, zone_frame)
+from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
+                    contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
 from .params import clips_global, merge_params, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)

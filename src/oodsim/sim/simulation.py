@@ -229,13 +229,13 @@ class Simulation:
         pic, _ = self.surface_picture()
         x, y = pic["x"], pic["y"]
         pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"])
-        now = {(pic["ids"][a], pic["ids"][b]) for a, b in pairs}
-        for a, b in sorted(now - self._touching):
-            i, j = pic["ids"].index(a), pic["ids"].index(b)
+        now = {(pic["ids"][i], pic["ids"][j]): (i, j) for i, j in pairs}
+        for a, b in sorted(now.keys() - self._touching):
+            i, j = now[a, b]
             self.stats.collisions += 1
             self.emit({"t": round(self.t, 3), "entity": a, "kind": "collision", "other": b,
                        "x": float(x[i]), "y": float(y[i]), "range_yd": float(np.hypot(x[i] - x[j], y[i] - y[j]))})
-        self._touching = now
+        self._touching = set(now)
         chart = self.scenario.chart
         if chart is not None:
             aground = hull_aground(s.x, s.y, s.heading, f.length, f.beam, chart)

@@ -14,14 +14,14 @@ import numpy as np
 from numba import njit
 
 from .. import units
-from ..ood.facts import (CONTACT, SHIP, SHORE, SHORE_RAY_REL_BEARINGS, ZONE, Frame, clean, pair_frame,
+from ..ood.facts import (BIG, CONTACT, SHIP, SHORE, SHORE_RAY_REL_BEARINGS, ZONE, Frame, clean, pair_frame,
                          per_ship_frame)
 from ..sensing.contacts import ContactTable
 from ..sensing.shore import ShoreTable
 from ..sensing.zones import ZoneTable
 from .fleet import Fleet
 
-FAR = 1.0e9  # "no such hazard" in a CLIPS FLOAT slot
+FAR = BIG  # "no such hazard" in a CLIPS FLOAT slot
 REL_STEP = 0.02  # distances and times reach CLIPS quantised to 2 % of their size ...
 FLOOR_YD, FLOOR_S = 250.0, 60.0  # ... and to 2 % of these floors below them (5 yd, 1.2 s)
 POSITION_STEP_YD = 25.0  # x, y reach CLIPS to the nearest 25 yd (the built-in rules use ranges, not x/y)
