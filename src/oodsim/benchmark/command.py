@@ -40,7 +40,8 @@ def register(sub) -> None:
                    "paced in real time (reports whether they kept up)")
     p.add_argument("--dis-port", type=int, default=0, help="with --processes: UDP port (0 = a free one)")
     p.add_argument("--phases", action="store_true",
-                   help="also report where the wall time goes per decision cycle (sensing, writing facts, "
+                   help="also report where the wall time goes per decision cycle (sensing: for a small fleet "
+                   "the fused kernel that also makes the fact rows and incident geometry; writing facts, "
                    "CLIPS run, incident checks, the rest: physics, recording, loop); costs ~1 us a cycle")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -76,6 +77,8 @@ def time_phases(sim) -> dict:
         setattr(obj, name, timed)
 
     wrap(sim, "sense", "sense")
+    if sim._fused is not None:  # the fused cycle's one kernel (sensing, fact rows, incident geometry)
+        wrap(sim._fused, "run", "sense")
     wrap(sim.engine, "decide", "ood")
     wrap(sim.engine, "run_rules", "clips_run")
     wrap(sim, "check_incidents", "incidents")

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import UserError
 from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
+                    changed_cells4,
                     contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
 from .params import clips_global, merge_params, merge_resolution
 
@@ -216,6 +217,9 @@ def _problems(text: str, shown: dict[str, str]) -> list[RuleProblem]:
     return out
 
 
+_NONE = (np.empty((0, 0)), np.empty((0, 0)), np.empty(0), np.empty(0, dtype=bool))  # no rows to compare
+
+
 class _FactTable:
     """The facts of one deftemplate, one per key, rewritten in place slot by slot (deadband)."""
 
@@ -265,15 +269,34 @@ class _FactTable:
 
     def sync(self, frame: Frame | None) -> int:
         """Make the facts equal `frame` (None or empty: no facts); returns the facts written."""
+        if not self.prepare(frame):
+            return 0
+        return self.apply(frame, changed_cells(frame.num, self.last, self.tol, self.ang))
+
+    def prepare(self, frame: Frame | None) -> bool:
+        """Retract everything for an empty frame (False), or re-key the facts to the frame's keys when
+        they changed (True: the frame's cells are to be compared with `last`)."""
         if frame is None or frame.num.shape[0] == 0:
             if self.facts:
                 self.retract_all()
-            return 0
-        num, sym = frame.num, frame.sym
+            return False
         if frame.sig is not self.sig and frame.sig != self.sig:
-            self._rekey(list(frame.keys()), num, sym)
+            self._rekey(list(frame.keys()), frame.num, frame.sym)
             self.sig = frame.sig
-        cells = changed_cells(num, self.last, self.tol, self.ang)
+        return True
+
+    def deadband(self, frame: Frame) -> tuple:
+        """changed_cells' arguments for a prepared frame."""
+        return frame.num, self.last, self.tol, self.ang
+
+    def quiet(self, frame: Frame | None) -> bool:
+        """No symbol of the frame changed (or no facts at all); the numbers are checked apart."""
+        return frame is None or frame.sym is self.last_sym or frame.sym == self.last_sym or not self.facts
+
+    def apply(self, frame: Frame, cells: np.ndarray) -> int:
+        """Write the changed cells (row * columns + column, from `changed_cells`) and changed symbols
+        of a prepared frame; returns the facts written."""
+        num, sym = frame.num, frame.sym
         same_sym = sym is self.last_sym or sym == self.last_sym
         if same_sym and not cells.shape[0]:
             return 0  # the usual quiet cycle
@@ -457,19 +480,37 @@ class OODEngine:
     # ------------------------------------------------------------------ writing facts
     def _sync(self, ships: Frame, contacts: Frame | None, shore: Frame | None, zones: Frame | None) -> int:
         """Write the surface picture; ships the OOD does not drive get no contact/shore/zone facts."""
-        written = self._ships.sync(ships)
         ood = ships.ood
-        if ood is None or ood.all():
-            self._ood = None
+        if ood is not None:
+            sig = (ships.sig, ood.tobytes())
+            if self._ood_sig != sig:
+                self._ood_sig = sig
+                self._ood = None if ood.all() else {k[0] for k, d in zip(ships.keys(), ood.tolist()) if d}
+            if self._ood is not None:
+                contacts = None if contacts is None else contacts.rows(ood[contacts.own])
+                shore = None if shore is None else shore.rows(ood[shore.own])
+                zones = None if zones is None else zones.rows(ood[zones.own])
         else:
-            if self._ood_sig != (ships.sig, ood.tobytes()):
-                self._ood_sig = (ships.sig, ood.tobytes())
-                self._ood = {k[0] for k, d in zip(ships.keys(), ood.tolist()) if d}
-            contacts = None if contacts is None else contacts.rows(ood[contacts.own])
-            shore = None if shore is None else shore.rows(ood[shore.own])
-            zones = None if zones is None else zones.rows(ood[zones.own])
-        return (written + self._contacts.sync(contacts) + self._shore.sync(shore)
-                + self._zones.sync(zones))
+            self._ood = None
+        return self._sync_tables((self._ships, ships), (self._contacts, contacts), (self._shore, shore),
+                                 (self._zones, zones))
+
+    @staticmethod
+    def _sync_tables(a, b, c, d) -> int:
+        """sync() of four (table, frame) pairs with one deadband kernel call for all of them."""
+        (ta, fa), (tb, fb), (tc, fc), (td, fd) = a, b, c, d
+        pa, pb, pc, pd = ta.prepare(fa), tb.prepare(fb), tc.prepare(fc), td.prepare(fd)
+        cells = changed_cells4(*(ta.deadband(fa) if pa else _NONE), *(tb.deadband(fb) if pb else _NONE),
+                               *(tc.deadband(fc) if pc else _NONE), *(td.deadband(fd) if pd else _NONE))
+        if cells.shape[0] == 4 and ta.quiet(fa) and tb.quiet(fb) and tc.quiet(fc) and td.quiet(fd):
+            return 0  # the usual cycle: no cell moved, no symbol changed
+        written, k = 0, 4
+        for t, f, ok, m in ((ta, fa, pa, cells[0]), (tb, fb, pb, cells[1]), (tc, fc, pc, cells[2]),
+                            (td, fd, pd, cells[3])):
+            if ok:
+                written += t.apply(f, cells[k:k + m])
+            k += m
+        return written
 
     # ------------------------------------------------------------------ one cycle
     def decide(self, t: float, ships: Mapping | Frame, contacts: Mapping | Frame | None = None,
@@ -512,7 +553,8 @@ class OODEngine:
         self.cycles += 1
         self.last_firings = fired
         self.rule_firings += fired
-        self._collect_air()
+        if fired or commands or self.air_orders or self.launches or self.notices:
+            self._collect_air()  # their facts are made only by a rule firing (or a command's)
         return self._collect(ships)
 
     def run_rules(self) -> int:

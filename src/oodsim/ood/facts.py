@@ -121,6 +121,37 @@ def changed_cells(num, last, tol, angle):
     return out[:m]
 
 
+@njit(cache=True)
+def _changed_into(num, last, tol, angle, out, m):
+    n, k = num.shape
+    for r in range(n):
+        for c in range(k):
+            d = num[r, c] - last[r, c]
+            if angle[c]:
+                d = (d + 180.0) % 360.0 - 180.0
+            if abs(d) > tol[c]:
+                out[m] = r * k + c
+                last[r, c] = num[r, c]
+                m += 1
+    return m
+
+
+@njit(cache=True)
+def changed_cells4(n0, l0, t0, a0, n1, l1, t1, a1, n2, l2, t2, a2, n3, l3, t3, a3):
+    """changed_cells of four tables in one call: [m0, m1, m2, m3, the m0 cells of table 0, ...]."""
+    out = np.empty(4 + n0.size + n1.size + n2.size + n3.size, dtype=np.int64)
+    m = 4
+    e = _changed_into(n0, l0, t0, a0, out, m)
+    out[0], m = e - m, e
+    e = _changed_into(n1, l1, t1, a1, out, m)
+    out[1], m = e - m, e
+    e = _changed_into(n2, l2, t2, a2, out, m)
+    out[2], m = e - m, e
+    e = _changed_into(n3, l3, t3, a3, out, m)
+    out[3], m = e - m, e
+    return out[:m]
+
+
 # ---------------------------------------------------------------- dicts of arrays -> frames
 # The general interface (tests, the workbench, other callers): one dict of arrays per template, keys
 # with _ for -.  The simulation builds its frames directly (sim/situation.py).

@@ -93,7 +93,7 @@ class AirOps:
                 **{i: "SAM" for i in self.sam_ids}}
 
     def __len__(self) -> int:
-        return len(self.ids)
+        return len(self.helo_ids) + len(self.air_ids) + len(self.sam_ids)
 
     def pose(self) -> dict:
         """Every air entity's ids, classes and x, y, z, heading, pitch, roll, speed (kt), climb (kt) arrays."""

@@ -23,7 +23,9 @@ from ..sensing.zones import zone_info
 from ..shipclass import load_class
 from ..world.scenario import SURFACE_CLASSES, Scenario, check_command
 from ..sensing.box import box_cells
+from ..sensing.geometry import DENSE_SHIPS
 from .air_ops import AirOps
+from .cycle import FusedCycle
 from .fleet import Fleet
 from .situation import OODInputs
 
@@ -84,7 +86,11 @@ class Simulation:
         self.observers: list = []
         self._touching: set = set()
         self._aground = np.zeros(len(self.fleet), dtype=bool)
-        self.last_contacts = None
+        self._any_aground = False
+        self._last_contacts = None  # the general path's contact table of the last cycle
+        self._fused = FusedCycle(self) if 0 < len(self.fleet) <= DENSE_SHIPS else None
+        self._fused_k = -1  # step of the last fused cycle
+        self._fused_incidents = None  # (hull pairs, aground) of that cycle
         self._picture = None  # (step k, surface_picture() result) cache
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
         self._pending: list[dict] = []  # user commands waiting for the next decision cycle
@@ -177,16 +183,51 @@ class Simulation:
                                     np.broadcast_to(helos[k], len(helos["own"]))])) for k in ships}
         return facts
 
+    @property
+    def last_contacts(self):
+        """The contact table of the last decision cycle (after a fused cycle: of the present picture,
+        computed on first use)."""
+        if self._fused_k >= 0 and self._last_contacts is None:
+            pic, _ = self.surface_picture()
+            self._last_contacts = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"],
+                                                 self.opt.sensor_range_yd)
+        return self._last_contacts
+
+    def _fusable(self) -> bool:
+        """This cycle can be one FusedCycle call: our own surface ships only, not the box world."""
+        return (self._fused is not None and (self.remote is None or len(self.remote) == 0) and not len(self.air)
+                and self.scenario.world != "box")
+
+    def _fused_frames(self):
+        """Sensing, fact frames and incident checks of this cycle in one kernel call (sim/cycle.py)."""
+        frames = self._fused.frames(self.inputs)
+        o = self._fused.out
+        self._fused_k, self._last_contacts = self.k, None
+        self._fused_incidents = (o.pairs[:int(o.info[1])], o.aground, o.info[3] > 0)
+        nearest = o.info[2]
+        if nearest < self.stats.min_separation_yd:
+            self.stats.min_separation_yd = float(nearest)
+        return frames
+
     def decide(self) -> None:
-        con, shore, zones = self.sense()
-        self.last_contacts = con
-        self._track_separation(con)
-        commands = self._due_commands()
-        if not self.fleet.ood.any() and not len(self.air) and not commands:
-            return
-        pic, n_remote = self.surface_picture()
-        ships, contacts, shore_f, zones_f = self.inputs.frames(con, shore, zones, pic if n_remote else None)
-        air = self.air_inputs() if len(self.air) or self.scenario.world == "box" else {}
+        if self._fusable():
+            frames = self._fused_frames()
+            commands = self._due_commands()
+            if not self.fleet.ood.any() and not commands:
+                return
+            air = {}
+        else:
+            self._fused_k = -1
+            con, shore, zones = self.sense()
+            self._last_contacts = con
+            self._track_separation(con)
+            commands = self._due_commands()
+            if not self.fleet.ood.any() and not len(self.air) and not commands:
+                return
+            pic, n_remote = self.surface_picture()
+            frames = self.inputs.frames(con, shore, zones, pic if n_remote else None)
+            air = self.air_inputs() if len(self.air) or self.scenario.world == "box" else {}
+        ships, contacts, shore_f, zones_f = frames
         orders = self.engine.decide(self.t, ships, contacts, shore_f, zones_f, commands=commands, **air)
         if self.engine.air_orders or self.engine.launches:
             self.air.apply(self, self.engine.air_orders, self.engine.launches)
@@ -225,10 +266,17 @@ class Simulation:
 
     # -- incidents -----------------------------------------------------------------------------
     def check_incidents(self) -> None:
+        if self._fused_k == self.k:
+            pairs, aground, any_aground = self._fused_incidents
+            if not len(pairs) and not self._touching and not any_aground and not self._any_aground:
+                return  # the usual cycle: nothing touching, nothing was
+        else:
+            pairs = aground = None
         f, s = self.fleet, self.fleet.state
         pic, _ = self.surface_picture()
         x, y = pic["x"], pic["y"]
-        pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"])
+        if pairs is None:
+            pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"])
         now = {(pic["ids"][i], pic["ids"][j]): (i, j) for i, j in pairs}
         for a, b in sorted(now.keys() - self._touching):
             i, j = now[a, b]
@@ -238,12 +286,14 @@ class Simulation:
         self._touching = set(now)
         chart = self.scenario.chart
         if chart is not None:
-            aground = hull_aground(s.x, s.y, s.heading, f.length, f.beam, chart)
+            if aground is None:
+                aground = hull_aground(s.x, s.y, s.heading, f.length, f.beam, chart)
             for i in np.flatnonzero(aground & ~self._aground):
                 self.stats.groundings += 1
                 self.emit({"t": round(self.t, 3), "entity": f.ids[i], "kind": "grounding",
                            "x": float(s.x[i]), "y": float(s.y[i])})
-            self._aground = aground
+            self._aground = aground.copy()  # (the fused cycle's is a buffer)
+            self._any_aground = bool(aground.any())
 
     # -- the loop ------------------------------------------------------------------------------
     def step(self) -> None:

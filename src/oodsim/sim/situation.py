@@ -109,6 +109,19 @@ def _zone_rows(center_rel, beacon_d, beacon_f, out):
     return out
 
 
+def ray_columns(ray_rel_deg) -> np.ndarray:
+    """Columns of a ShoreTable's side rays in SHORE_RAY_SLOTS order (cached per ray set)."""
+    key = tuple(np.asarray(ray_rel_deg, dtype=float).tolist())
+    cols = _RAY_COLS.get(key)
+    if cols is None:
+        cols = _RAY_COLS[key] = np.array([int(np.flatnonzero(np.isclose(key, b % 360.0))[0])
+                                          for b in SHORE_RAY_REL_BEARINGS], dtype=np.int64)
+    return cols
+
+
+_RAY_COLS: dict = {}
+
+
 class OODInputs:
     """Builds each cycle's frames for one fleet; keys, symbols and ray columns are cached between
     cycles and rebuilt only when they change."""
@@ -121,14 +134,17 @@ class OODInputs:
         self._ship_sym: list = []
         self._contact_sig = None
         self._contact_sym: list = []
-        self._ray_cols: dict = {}
+        self._zone_sig = None
+        self._zone_sym: list = []
+        self._no_sym: list = []  # [()] per ship, and her row index: for frames of our own ships only
+        self._own = np.arange(0)
 
     def ships(self, pic: dict | None = None) -> Frame:
         f, s = self.fleet, self.fleet.state
         if pic is None:
             num = _ship_rows(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.max_speed, f.length,
                              f.tactical_diameter, f.goal_x, f.goal_y, np.empty((len(f), len(SHIP.num_slots))))
-            return self._ship_frame(f.ids, f.classes, f.ood, np.isfinite(f.goal_x), num)
+            return self.ship_frame(clean(num))
         n_local = len(f)  # remote ships after ours: no OOD of ours, no goal, guessed dimensions
         n = len(pic["ids"]) - n_local
         pad = lambda v, fill: np.concatenate([v, np.full(n, fill)])  # noqa: E731
@@ -140,7 +156,12 @@ class OODInputs:
                          pad(f.tactical_diameter, mean(f.tactical_diameter)), pad(f.goal_x, np.nan),
                          pad(f.goal_y, np.nan), np.empty((len(pic["ids"]), len(SHIP.num_slots))))
         return self._ship_frame(pic["ids"], list(f.classes) + ["OTHER"] * n, pad(f.ood, False).astype(bool),
-                                pad(np.isfinite(f.goal_x), False).astype(bool), num)
+                                pad(np.isfinite(f.goal_x), False).astype(bool), clean(num))
+
+    def ship_frame(self, num: np.ndarray, has_goal: np.ndarray | None = None) -> Frame:
+        """The ship frame of our own fleet from its (clean) rows."""
+        f = self.fleet
+        return self._ship_frame(f.ids, f.classes, f.ood, np.isfinite(f.goal_x) if has_goal is None else has_goal, num)
 
     def _ship_frame(self, ids, classes, ood, has_goal, num) -> Frame:
         if ids is not self._ids_src or len(ids) != len(self._ids):
@@ -151,7 +172,7 @@ class OODInputs:
             self._sym_sig = sym_sig
             self._ship_sym = [(str(c), "yes" if g else "no") for c, g in zip(classes, has_goal.tolist())]
         idt = self._ids
-        return Frame(idt, lambda: [(i,) for i in idt], clean(num), self._ship_sym, None, ood)
+        return Frame(idt, lambda: [(i,) for i in idt], num, self._ship_sym, None, ood)
 
     def contacts(self, con: ContactTable, ships: Frame, heading: np.ndarray, speed_kts: np.ndarray) -> Frame | None:
         if len(con) == 0:
@@ -161,7 +182,13 @@ class OODInputs:
         num = _contact_rows(con.range_yd, con.true_bearing, con.rel_bearing, con.target_angle, con.cpa_yd,
                             con.tcpa_s, con.intercept_range_yd, oth, np.ascontiguousarray(heading, dtype=float),
                             np.ascontiguousarray(speed_kts, dtype=float), np.empty((len(own), len(CONTACT.num_slots))))
-        frame = pair_frame(ships, own, oth, clean(num), [])
+        return self.contact_frame(ships, own, oth, clean(num))
+
+    def contact_frame(self, ships: Frame, own: np.ndarray, oth: np.ndarray, num: np.ndarray) -> Frame | None:
+        """The contact frame from its rows (None when there are none)."""
+        if num.shape[0] == 0:
+            return None
+        frame = pair_frame(ships, own, oth, num, [])
         if frame.sig != self._contact_sig:
             self._contact_sig = frame.sig
             self._contact_sym = [(ships.sym[j][0],) for j in oth.tolist()]
@@ -171,16 +198,21 @@ class OODInputs:
     def shore(self, sh: ShoreTable | None, ships: Frame) -> Frame | None:
         if sh is None:
             return None
-        key = tuple(np.asarray(sh.ray_rel_deg, dtype=float).tolist())
-        cols = self._ray_cols.get(key)
-        if cols is None:
-            cols = np.array([int(np.flatnonzero(np.isclose(sh.ray_rel_deg, b % 360.0))[0])
-                             for b in SHORE_RAY_REL_BEARINGS], dtype=np.int64)
-            self._ray_cols[key] = cols
+        cols = ray_columns(sh.ray_rel_deg)
         n_local = len(sh.ahead_range_yd)
         num = _shore_rows(sh.ahead_range_yd, sh.point_range_yd, sh.point_rel_bearing, sh.ray_range_yd, cols,
                           sh.nearest_yd, np.empty((n_local, len(SHORE.num_slots))))
-        return per_ship_frame(ships, _pad(num, len(ships), FAR), [()] * len(ships), _local(ships, n_local))
+        return self.shore_frame(ships, num)
+
+    def shore_frame(self, ships: Frame, num: np.ndarray) -> Frame:
+        """The shore frame from its rows (local ships first; remote ones get none)."""
+        n_local, n = num.shape[0], len(ships)
+        if n_local == n:  # our own ships only
+            if len(self._no_sym) != n:
+                self._no_sym, self._own = [()] * n, np.arange(n)
+            idt = ships.sig
+            return Frame((idt, "rows"), lambda: [(i,) for i in idt], num, self._no_sym, self._own)
+        return per_ship_frame(ships, _pad(num, n, FAR), [()] * n, _local(ships, n_local))
 
     def zones(self, z: ZoneTable | None, ships: Frame) -> Frame | None:
         if z is None:
@@ -189,8 +221,23 @@ class OODInputs:
         zeros = np.zeros(n_local)
         num = _zone_rows(z.center_rel_bearing, z.beacon_true_bearing.get("D", zeros),
                          z.beacon_true_bearing.get("F", zeros), np.empty((n_local, len(ZONE.num_slots))))
-        names = [(str(n) if n else "none",) for n in z.zone] + [("none",)] * (len(ships) - n_local)
-        return per_ship_frame(ships, _pad(num, len(ships), 0.0), names, _local(ships, n_local))
+        return self.zone_frame(ships, num, z.zone_index, lambda: z.zone)
+
+    def zone_frame(self, ships: Frame, num: np.ndarray, index: np.ndarray, names) -> Frame:
+        """The zone frame from its rows, each local ship's zone index (-1 none) and `names()`, her zone
+        names ('' outside every zone), called only when an index changed."""
+        sig = index.tobytes()
+        if sig != self._zone_sig:
+            self._zone_sig = sig
+            self._zone_sym = [(str(z) or "none",) for z in names()]
+        n_local, n = num.shape[0], len(ships)
+        if n_local == n:  # our own ships only
+            if len(self._own) != n:
+                self._no_sym, self._own = [()] * n, np.arange(n)
+            idt = ships.sig
+            return Frame((idt, "rows"), lambda: [(i,) for i in idt], num, self._zone_sym, self._own)
+        sym = self._zone_sym + [("none",)] * (n - n_local)
+        return per_ship_frame(ships, _pad(num, n, 0.0), sym, _local(ships, n_local))
 
     def frames(self, con: ContactTable, shore: ShoreTable | None, zones: ZoneTable | None,
                pic: dict | None = None):
