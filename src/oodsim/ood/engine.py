@@ -424,6 +424,8 @@ class OODEngine:
         self.notices: list[dict] = []
         self._ood = None
         self._ood_sig = None
+        self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
+        self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
         self._air_facts = False
         self.cycles = 0
         self.rule_firings = 0  # cumulative
@@ -475,6 +477,7 @@ class OODEngine:
 
     def load(self, path: str | Path):
         """Load another rule file now (e.g. from a console); a rule of the same name is replaced."""
+        self._touched = True
         self._load(Path(path), str(path))
 
     # ------------------------------------------------------------------ writing facts
@@ -555,20 +558,26 @@ class OODEngine:
         self.rule_firings += fired
         if fired or commands or self.air_orders or self.launches or self.notices:
             self._collect_air()  # their facts are made only by a rule firing (or a command's)
-        return self._collect(ships)
+        orders = self._collect(ships) if fired or self._touched else []  # (orders too come from firings)
+        self._touched = False
+        return orders
 
     def run_rules(self) -> int:
         """Run the agenda to the end (CLIPS `run`); returns the rules fired."""
         return _lib.Run(self._cenv, -1) if self._fast else self.env.run()
 
     def _set_now(self, t: float) -> None:
-        """?*now* = t (looked up each time: a user file may redefine the global)."""
+        """?*now* = t (the global looked up again after anything but a decision cycle touched CLIPS:
+        a user file or console may redefine it)."""
         if not self._fast:
             self._now.value = t
             return
-        ptr = _lib.FindDefglobal(self._cenv, b"now")
-        if ptr == _ffi.NULL:
-            raise UserError("the rules no longer define ?*now* (templates.clp)")
+        ptr = self._now_ptr
+        if ptr is None or self._touched:
+            ptr = self._now_ptr = _lib.FindDefglobal(self._cenv, b"now")
+            if ptr == _ffi.NULL:
+                self._now_ptr = None
+                raise UserError("the rules no longer define ?*now* (templates.clp)")
         self._val.floatValue = _lib.CreateFloat(self._cenv, t)
         _lib.DefglobalSetValue(ptr, self._val)
 
@@ -656,11 +665,13 @@ class OODEngine:
 
     def eval(self, expression: str):
         """Evaluate a CLIPS expression (tests, console)."""
+        self._touched = True
         return self.env.eval(expression)
 
     def set_param(self, name: str, value: float):
         """Change one tunable number now (until the next reset)."""
         merge_params({name: value})
+        self._touched = True
         self.env.find_global(clips_global(name.replace("-", "_"))).value = float(value)
 
     def drain_output(self) -> list[str]:
@@ -682,6 +693,7 @@ class OODEngine:
 
     def reset(self):
         """Back to the loaded rules with no facts and no memory."""
+        self._touched = True
         self.env.reset()
         for tbl in self._tables:
             tbl.forget()
@@ -746,6 +758,7 @@ class OODEngine:
         """Evaluate one expression as the CLIPS prompt does: (what it printed and its value, or
         CLIPS's error message; True if it worked).  Facts Python owns that it retracted come back
         next cycle."""
+        self._touched = True
         self._cap.errors.clear()
         ok, value = True, None
         try:

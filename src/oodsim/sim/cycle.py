@@ -87,50 +87,113 @@ def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, le
 CycleBuffers = namedtuple("CycleBuffers", "ship has_goal ids con shore zidx zone pairs aground info")
 
 
-def cycle_buffers(n: int) -> CycleBuffers:
-    """Output buffers of cycle_kernel for n ships (every ordered pair a contact, every pair touching)."""
-    return CycleBuffers(np.zeros((n, len(SHIP.num_slots))), np.zeros(n, np.bool_), np.zeros((2, n * (n - 1)), np.int64),
-                        np.zeros((n * (n - 1), len(CONTACT.num_slots))), np.zeros((n, len(SHORE.num_slots))),
-                        np.full(n, -1, np.int64), np.zeros((n, len(ZONE.num_slots))),
-                        np.zeros((n * (n - 1) // 2, 2), np.int64), np.zeros(n, np.bool_), np.zeros(4))
+# ---------------------------------------------------------------- packing: few arguments per call
+# A numba call costs ~60 ns per array argument; cycle_kernel has 46.  The static ones (chart grids,
+# fleet dimensions, scalars) and the output buffers travel as a few flat arrays instead, cut back
+# into views inside the compiled code (piece1/piece2), so a call passes 14.
+
+def pack(pieces, dtype) -> tuple[np.ndarray, np.ndarray]:
+    """Flat array of the pieces (raveled, in order) and their (start, length) pairs."""
+    arrs = [np.ascontiguousarray(p, dtype=dtype).reshape(-1) for p in pieces]
+    lay = np.zeros(2 * len(arrs), np.int64)
+    start = 0
+    for k, a in enumerate(arrs):
+        lay[2 * k], lay[2 * k + 1] = start, a.shape[0]
+        start += a.shape[0]
+    return (np.concatenate(arrs) if arrs else np.empty(0, dtype)), lay
+
+
+@kernel
+def piece1(flat, lay, k):
+    """Piece k of a packed array, 1-D."""
+    return flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]]
+
+
+@kernel
+def piece2(flat, lay, k, cols):
+    """Piece k of a packed array as rows of `cols`."""
+    return piece1(flat, lay, k).reshape((lay[2 * k + 1] // cols, cols))
+
+
+# float pieces: 0 grid, 1 edges, 2 angles, 3 zone grid, 4 zone edges, 5 centres, 6 beacons, 7 max speed,
+# 8 length, 9 beam, 10 tactical diameter, 11 scalars (kts, range, lookahead, DR length, cutoff, bow);
+# int pieces: 0 grid index, 1 vertex segments, 2 ray columns, 3 zone index, 4 zone groups,
+# 5 scalars (chart?, zones?, zone groups, beacon D, beacon F);
+# outputs: float 0 ship, 1 contacts, 2 shore, 3 zone, 4 info; int 0 ids, 1 zone index, 2 pairs;
+# bool 0 has goal, 1 aground.
+
+@kernel
+def packed_cycle(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_y, sf, lf, si, li, of, lof,
+                 oi, loi, ob, lob):
+    """cycle_kernel with its static arguments and buffers cut out of packed arrays."""
+    sc, ic = piece1(sf, lf, 11), piece1(si, li, 5)
+    n = x.shape[0]
+    out = CycleBuffers(piece2(of, lof, 0, 13), piece1(ob, lob, 0), piece2(oi, loi, 0, max(n * (n - 1), 1)),
+                       piece2(of, lof, 1, 9), piece2(of, lof, 2, 10), piece1(oi, loi, 1), piece2(of, lof, 3, 3),
+                       piece2(oi, loi, 2, 2), piece1(ob, lob, 1), piece1(of, lof, 4))
+    cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, piece1(sf, lf, 7), piece1(sf, lf, 8),
+                 piece1(sf, lf, 9), piece1(sf, lf, 10), goal_x, goal_y, sc[0], sc[1], ic[0] != 0, piece1(sf, lf, 2),
+                 sc[2], sc[3], sc[4], piece1(sf, lf, 0), piece1(si, li, 0), piece2(sf, lf, 1, 4),
+                 piece2(si, li, 1, 2), piece1(si, li, 2), ic[1] != 0, piece1(sf, lf, 3), piece1(si, li, 3),
+                 piece2(sf, lf, 4, 4), piece1(si, li, 4), ic[2], piece2(sf, lf, 5, 2), piece2(sf, lf, 6, 2), ic[3],
+                 ic[4], sc[5], out)
 
 
 class FusedCycle:
-    """The static arguments of `cycle_kernel` for one simulation (chart grids, ray columns, beacon
-    indices), its buffers, and one call per cycle."""
+    """The packed static arguments and buffers of `cycle_kernel` for one simulation, and one call per
+    cycle."""
 
     def __init__(self, sim):
         self.sim = sim
         chart = sim.scenario.chart
-        self.range = float(sim.opt.sensor_range_yd)
-        self.rays, self.angles = _ray_angles(RAYS_REL_DEG)
-        self.ray_cols = ray_columns(self.rays)
+        f = sim.fleet
+        n = len(f)
+        _, angles = _ray_angles(RAYS_REL_DEG)
+        ray_cols = ray_columns(_ray_angles(RAYS_REL_DEG)[0])
         self.chart = chart is not None
         if self.chart:
             g = chart.edge_grid()
-            self.shore_args = (g.params, g.index, g.edges, chart.vertex_segments)
+            grid, index, edges, vseg = g.params, g.index, g.edges, chart.vertex_segments
         else:
-            self.shore_args = (_EMPTY_F, _EMPTY_I, _EMPTY_E, _EMPTY_V)
+            grid, index, edges, vseg = _EMPTY_F, _EMPTY_I, _EMPTY_E, _EMPTY_V
         self.zones = bool(chart is not None and chart.zones)
         if self.zones:
             zg, za = chart.zone_grid(), chart.zone_arrays
             names = za["beacon_names"]
-            self.zone_args = (zg.params, zg.index, zg.edges, zg.group, int(zg.n_groups), za["centers"], za["beacons"],
-                              names.index("D") if "D" in names else -1, names.index("F") if "F" in names else -1)
+            zgrid, zindex, zedges, zgroup, zn = zg.params, zg.index, zg.edges, zg.group, int(zg.n_groups)
+            centers, beacons = za["centers"], za["beacons"]
+            bd, bf = (names.index(b) if b in names else -1 for b in ("D", "F"))
             self.zone_names = za["names"]
         else:
-            self.zone_args = (_EMPTY_F, _EMPTY_I, _EMPTY_E, _EMPTY_I, 0, _EMPTY_C, _EMPTY_B, -1, -1)
-        self.out = cycle_buffers(len(sim.fleet))
-        assert len(SHORE.num_slots) == 4 + len(self.ray_cols)
+            zgrid, zindex, zedges, zgroup, zn, centers, beacons, bd, bf = (
+                _EMPTY_F, _EMPTY_I, _EMPTY_E, _EMPTY_I, 0, _EMPTY_C, _EMPTY_B, -1, -1)
+        assert len(SHORE.num_slots) == 4 + len(ray_cols)
+        scalars = [units.KNOT_IN_YDS, float(sim.opt.sensor_range_yd), LOOKAHEAD_YD, DR_LENGTH_YD, BEAM_CUTOFF_DEG,
+                   BOW_FRACTION]
+        self.sf, self.lf = pack([grid, edges, angles, zgrid, zedges, centers, beacons, f.max_speed,
+                                 f.params.length_yd, f.params.beam_yd, f.tactical_diameter, scalars], np.float64)
+        self.si, self.li = pack([index, vseg, ray_cols, zindex, zgroup,
+                                 [int(self.chart), int(self.zones), zn, bd, bf]], np.int64)
+        pairs = n * (n - 1)
+        self.of, self.lof = pack([np.zeros((n, len(SHIP.num_slots))), np.zeros((pairs, len(CONTACT.num_slots))),
+                                  np.zeros((n, len(SHORE.num_slots))), np.zeros((n, len(ZONE.num_slots))),
+                                  np.zeros(4)], np.float64)
+        self.oi, self.loi = pack([np.zeros((2, max(pairs, 1))), np.full(n, -1), np.zeros((pairs // 2, 2))], np.int64)
+        self.ob, self.lob = pack([np.zeros(n), np.zeros(n)], np.bool_)
+        v = lambda flat, lay, k, cols=None: (flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]] if cols is None else  # noqa
+                                             flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]].reshape(-1, cols))
+        self.out = CycleBuffers(v(self.of, self.lof, 0, len(SHIP.num_slots)), v(self.ob, self.lob, 0),
+                                v(self.oi, self.loi, 0, max(pairs, 1)), v(self.of, self.lof, 1, len(CONTACT.num_slots)),
+                                v(self.of, self.lof, 2, len(SHORE.num_slots)), v(self.oi, self.loi, 1),
+                                v(self.of, self.lof, 3, len(ZONE.num_slots)), v(self.oi, self.loi, 2, 2),
+                                v(self.ob, self.lob, 1), v(self.of, self.lof, 4))
 
     def run(self) -> CycleBuffers:
         """cycle_kernel on the present state; the buffers (rewritten by the next call)."""
         f = self.sim.fleet
-        s, p = f.state, f.params
-        cycle_kernel(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.max_speed, p.length_yd,
-                     p.beam_yd, f.tactical_diameter, f.goal_x, f.goal_y, units.KNOT_IN_YDS, self.range, self.chart,
-                     self.angles, LOOKAHEAD_YD, DR_LENGTH_YD, BEAM_CUTOFF_DEG, *self.shore_args, self.ray_cols,
-                     self.zones, *self.zone_args, BOW_FRACTION, self.out)
+        s = f.state
+        packed_cycle(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.goal_x, f.goal_y, self.sf,
+                     self.lf, self.si, self.li, self.of, self.lof, self.oi, self.loi, self.ob, self.lob)
         return self.out
 
     def frames(self, inputs):

@@ -87,6 +87,7 @@ class Simulation:
         self._touching: set = set()
         self._aground = np.zeros(len(self.fleet), dtype=bool)
         self._any_aground = False
+        self._ood_bytes, self._ood_any = None, False
         self._last_contacts = None  # the general path's contact table of the last cycle
         self._fused = FusedCycle(self) if 0 < len(self.fleet) <= DENSE_SHIPS else None
         self._fused_k = -1  # step of the last fused cycle
@@ -193,6 +194,13 @@ class Simulation:
                                                  self.opt.sensor_range_yd)
         return self._last_contacts
 
+    def _any_ood(self) -> bool:
+        """Does the OOD drive any of our ships (fleet.ood, re-read only when it changed)?"""
+        b = self.fleet.ood.tobytes()
+        if b != self._ood_bytes:
+            self._ood_bytes, self._ood_any = b, bool(self.fleet.ood.any())
+        return self._ood_any
+
     def _fusable(self) -> bool:
         """This cycle can be one FusedCycle call: our own surface ships only, not the box world."""
         return (self._fused is not None and (self.remote is None or len(self.remote) == 0) and not len(self.air)
@@ -213,7 +221,7 @@ class Simulation:
         if self._fusable():
             frames = self._fused_frames()
             commands = self._due_commands()
-            if not self.fleet.ood.any() and not commands:
+            if not commands and not self._any_ood():
                 return
             air = {}
         else:
