@@ -1,6 +1,8 @@
 """Fact frames: the deadband test, quantisation, and the simulation's compiled frames against the
 general dict-of-arrays path (both must write the same facts)."""
 
+import re
+
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
@@ -79,3 +81,43 @@ def test_simulation_frames_match_the_dict_interface_in_the_lake():
                         "beacon_f_true_bearing": zones.beacon_true_bearing["F"]}, ref_ships)
     np.testing.assert_allclose(zones_f.num, ref_z.num, atol=1e-9)
     assert zones_f.sym == ref_z.sym
+
+
+def _contact_facts(eng):
+    """{(own, other): range} of the contact facts in CLIPS."""
+    out = {}
+    for line in eng.facts("contact"):
+        own = re.search(r"\(own (\S+?)\)", line).group(1)
+        other = re.search(r"\(other (\S+?)\)", line).group(1)
+        out[own, other] = float(re.search(r"\(range ([-\d.e+]+)\)", line).group(1))
+    return out
+
+
+def test_contact_facts_follow_a_changing_pair_set_through_both_rekey_paths():
+    """Pair frames carry codes (a sorted search re-keys them); dict frames without codes after them
+    rebuild the key index from CLIPS.  Either way the facts are exactly the frame's rows."""
+    from oodsim.ood import OODEngine
+
+    eng = OODEngine("open", builtin=False)
+    ids = [f"S{i}" for i in range(6)]
+    ships = ship_frame({"id": ids, "cls": ["CG"] * 6, "x": np.arange(6) * 1e5, "y": np.zeros(6),
+                        "heading": np.zeros(6), "speed": np.full(6, 10.0), "ordered_heading": np.zeros(6),
+                        "ordered_speed": np.full(6, 10.0), "max_speed": np.full(6, 30.0), "length": np.full(6, 190.0),
+                        "tactical_diameter": np.full(6, 900.0)})
+    rng = np.random.default_rng(7)
+    pairs_all = [(a, b) for a in range(6) for b in range(6) if a != b]
+    paths = []
+    for cycle in range(40):
+        pick = sorted(rng.choice(len(pairs_all), size=int(rng.integers(1, 12)), replace=False).tolist())
+        own = np.array([pairs_all[k][0] for k in pick])
+        oth = np.array([pairs_all[k][1] for k in pick])
+        data = {"own": own, "other": oth, "range": 1000.0 + 10 * cycle + own * 100 + oth, "true_bearing": 0.0,
+                "rel_bearing": 0.0, "target_angle": 180.0, "cpa": 500.0, "tcpa": 100.0}
+        frame = contact_frame(data, ships)
+        if cycle % 7 == 6:  # now and then a frame without codes (the dict path)
+            frame.codes = None
+        eng.decide(0.1 * cycle, ships, frame)
+        paths.append(eng._contacts.index is None)  # None: re-keyed by codes
+        want = {(ids[a], ids[b]): float(r) for a, b, r in zip(own, oth, data["range"])}
+        assert _contact_facts(eng) == want, cycle
+    assert any(paths) and not all(paths)  # both paths ran

@@ -243,7 +243,9 @@ class _FactTable:
         """Forget every fact (the caller retracts them or resets the environment)."""
         self.sig = None
         self.keys: list[tuple] = []
-        self.index: dict = {}  # key -> row
+        self.index: dict | None = {}  # key -> row (None: kept as codes, see _rekey_codes)
+        self.codes: np.ndarray | None = None  # the facts' keys as the frames' codes, when they had them
+        self.space = None
         self.facts: list = []
         self.last = np.zeros((0, len(self.num_slots)))
         self.last_sym: list = []
@@ -281,7 +283,16 @@ class _FactTable:
                 self.retract_all()
             return False
         if frame.sig is not self.sig and frame.sig != self.sig:
-            self._rekey(list(frame.keys()), frame.num, frame.sym)
+            codes = frame.codes
+            if codes is not None and codes.shape[0] > 1 and not (codes[1:] > codes[:-1]).all():
+                codes = None  # (a caller's pairs out of order)
+            if codes is not None and self.codes is not None and (frame.space is self.space
+                                                                 or frame.space == self.space):
+                self._rekey_codes(frame)
+            else:
+                self._rekey(list(frame.keys()), frame.num, frame.sym)
+            self.codes = None if codes is None else codes.copy()
+            self.space = frame.space
             self.sig = frame.sig
         return True
 
@@ -339,21 +350,43 @@ class _FactTable:
     def _rekey(self, keys: list[tuple], num: np.ndarray, sym: list):
         """The set of facts changed: retract the gone, keep the staying (with what was last written to
         them), assert the new.  O(facts) in dict lookups and one numpy gather, whatever the fleet size."""
-        old = self.index
+        old = self.index if self.index is not None else self._index_from_facts()
         index = {k: j for j, k in enumerate(keys)}
         if len(index) != len(keys):
             raise ValueError(f"{self.tpl.name}: duplicate keys in one cycle")
         src = np.fromiter((old.get(k, -1) for k in keys), dtype=np.int64, count=len(keys))
+        gone = [i for k, i in old.items() if k not in index]
+        self._carry(src, gone, num, sym, keys.__getitem__)
+        self.keys, self.index = list(keys), index
+
+    def _rekey_codes(self, frame: Frame):
+        """_rekey for frames with codes: a sorted search of the new codes among the old, Python work
+        only for the facts that come and go (the usual change in a big fleet: a few contacts a cycle)."""
+        old, new = self.codes, frame.codes
+        pos = np.minimum(np.searchsorted(old, new), max(len(old) - 1, 0))
+        hit = old[pos] == new if len(old) else np.zeros(len(new), dtype=bool)
+        src = np.where(hit, pos, -1)
+        stays = np.zeros(len(old), dtype=bool)
+        stays[src[hit]] = True
+        self._carry(src, np.flatnonzero(~stays).tolist(), frame.num, frame.sym, frame.key)
+        self.keys, self.index = [], None
+
+    def _index_from_facts(self) -> dict:
+        """key -> row read back from the facts (after code-keyed cycles, for a frame without codes)."""
+        return {tuple(str(f[s]) for s in self.key_slots): i for i, f in enumerate(self.facts)}
+
+    def _carry(self, src: np.ndarray, gone: list, num: np.ndarray, sym: list, key):
+        """New rows j keep fact src[j] (>= 0, with what was last written to it) or get a new one
+        (key(j)); the facts in `gone` are retracted."""
         added = np.flatnonzero(src < 0).tolist()
         for j in added:
-            for v in keys[j]:
+            for v in key(j):
                 if not _ID_RE.match(v):
                     raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
-        for k, i in old.items():
-            if k not in index:
-                if self.facts[i].exists:
-                    self.facts[i].retract()
-                _release(self.facts[i])
+        for i in gone:
+            if self.facts[i].exists:
+                self.facts[i].retract()
+            _release(self.facts[i])
         kept = src >= 0
         last = num.copy()
         last[kept] = self.last[src[kept]]
@@ -361,11 +394,11 @@ class _FactTable:
         facts = [self.facts[i] if i >= 0 else None for i in src_l]
         last_sym = [self.last_sym[i] if i >= 0 else s for i, s in zip(src_l, sym)]
         for j in added:
-            slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, keys[j])}
+            slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, key(j))}
             slots.update({s: float(v) for s, v in zip(self.num_slots, num[j].tolist())})
             slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, sym[j])})
             facts[j] = self.tpl.assert_fact(**slots)
-        self.keys, self.index, self.facts, self.last, self.last_sym = list(keys), index, facts, last, last_sym
+        self.facts, self.last, self.last_sym = facts, last, last_sym
 
 
 class OODEngine:
