@@ -237,6 +237,8 @@ class _FactTable:
         # One FactModifier per template: CLIPS 6.4's FMSetFact miscounts memory when one modifier
         # switches between templates with different slot counts (clipspy shares one per env).
         self.mod = _lib.CreateFactModifier(eng._cenv, _ffi.NULL) if eng._fast else None
+        self.builder = _lib.CreateFactBuilder(eng._cenv, layout.template.encode()) if eng._fast else None
+        self.key_b = [k.encode() for k in self.key_slots]
         self.clear()
 
     def clear(self):
@@ -255,6 +257,9 @@ class _FactTable:
         if self.mod is not None:
             _lib.FMDispose(self.mod)
             self.mod = None
+        if self.builder is not None:
+            _lib.FBDispose(self.builder)
+            self.builder = None
 
     def retract_all(self):
         for f in self.facts:
@@ -394,11 +399,30 @@ class _FactTable:
         facts = [self.facts[i] if i >= 0 else None for i in src_l]
         last_sym = [self.last_sym[i] if i >= 0 else s for i, s in zip(src_l, sym)]
         for j in added:
-            slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, key(j))}
-            slots.update({s: float(v) for s, v in zip(self.num_slots, num[j].tolist())})
-            slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, sym[j])})
-            facts[j] = self.tpl.assert_fact(**slots)
+            facts[j] = self._assert(key(j), num[j].tolist(), sym[j])
         self.facts, self.last, self.last_sym = facts, last, last_sym
+
+    def _assert(self, key: tuple, nums: list, syms: tuple):
+        """Assert one fact (C fact builder, else clipspy's assert_fact); its clipspy wrapper."""
+        if self.builder is None:
+            slots = {s: clips.Symbol(v) for s, v in zip(self.key_slots, key)}
+            slots.update({s: float(v) for s, v in zip(self.num_slots, nums)})
+            slots.update({s: clips.Symbol(v) for s, v in zip(self.sym_slots, syms)})
+            return self.tpl.assert_fact(**slots)
+        lib, val, env, fb = _lib, self.val, self.cenv, self.builder
+        for name, v in zip(self.key_b, key):
+            val.lexemeValue = lib.CreateSymbol(env, v.encode())
+            lib.FBPutSlot(fb, name, val)
+        for name, v in zip(self.num_b, nums):
+            val.floatValue = lib.CreateFloat(env, v)
+            lib.FBPutSlot(fb, name, val)
+        for name, v in zip(self.sym_b, syms):
+            val.lexemeValue = lib.CreateSymbol(env, str(v).encode())
+            lib.FBPutSlot(fb, name, val)
+        fact = lib.FBAssert(fb)
+        if fact == _ffi.NULL:
+            raise RuntimeError(f"CLIPS could not assert a {self.tpl.name} fact for {key}")
+        return clips.facts.TemplateFact(env, fact)
 
 
 class OODEngine:

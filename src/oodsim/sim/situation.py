@@ -134,6 +134,7 @@ class OODInputs:
         self._ship_sym: list = []
         self._contact_sig = None
         self._contact_sym: list = []
+        self._class_src, self._class_tup = None, []
         self._zone_sig = None
         self._zone_sym: list = []
         self._no_sym: list = []  # [()] per ship, and her row index: for frames of our own ships only
@@ -191,7 +192,9 @@ class OODInputs:
         frame = pair_frame(ships, own, oth, num, [])
         if frame.sig != self._contact_sig:
             self._contact_sig = frame.sig
-            self._contact_sym = [(ships.sym[j][0],) for j in oth.tolist()]
+            if self._class_src is not ships.sym:  # each ship's (class,), the contact's symbol
+                self._class_src, self._class_tup = ships.sym, [(c[0],) for c in ships.sym]
+            self._contact_sym = list(map(self._class_tup.__getitem__, oth.tolist()))
         frame.sym = self._contact_sym
         return frame
 
