@@ -47,6 +47,14 @@ def test_scenario_bench_runs_the_lake_and_accounts_for_the_time(oodsim_cmd, tmp_
     assert ph["total"] == pytest.approx(out["wall_seconds"] / 600 * 1e6, rel=0.01)
 
 
+def test_scenario_bench_general_path_decides_the_same(oodsim_cmd):
+    fused = bench(oodsim_cmd, "--scenario", "lake", "--duration", "120")
+    general = bench(oodsim_cmd, "--scenario", "lake", "--duration", "120", "--general")
+    assert (fused["cycle"], general["cycle"]) == ("fused", "general")
+    for key in ("orders", "rule_firings", "facts_written", "min_separation_yd", "collisions", "groundings"):
+        assert fused[key] == general[key], key
+
+
 def test_unknown_scenario_exits_2(oodsim_cmd):
     res = subprocess.run([*oodsim_cmd, "bench", "--scenario", "no-such-sea"], capture_output=True, text=True)
     assert res.returncode == 2 and "no-such-sea" in res.stderr and "Traceback" not in res.stderr

@@ -43,6 +43,9 @@ def register(sub) -> None:
                    help="also report where the wall time goes per decision cycle (sensing: for a small fleet "
                    "the fused kernel that also makes the fact rows and incident geometry; writing facts, "
                    "CLIPS run, incident checks, the rest: physics, recording, loop); costs ~1 us a cycle")
+    p.add_argument("--general", action="store_true",
+                   help="--scenario: take the general per-kernel path even where the fused cycle applies "
+                   "(sim/cycle.py), to compare the two")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -177,11 +180,14 @@ def _run_scenario(args, scenario) -> int:
     if args.physics_hz is not None:
         opt.physics_hz = args.physics_hz
     sim = Simulation(scenario, opt)
+    if args.general:
+        sim._fused = None
     wall, acc = _timed_run(sim, args, scenario.name)
     n = len(sim.fleet)
     result = {
         "scenario": scenario.name, "ships": n, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
         "realtime_factor": round(sim.t / wall, 1), "physics_hz": opt.physics_hz, "decision_hz": opt.decision_hz,
+        "cycle": "general" if sim._fused is None else "fused",
         "ship_decisions_per_s": round(n * sim.stats.decision_cycles / wall, 1),
         "orders": sim.stats.orders, "rule_firings": sim.stats.rule_firings,
         "facts_written": sim.engine.facts_written, "collisions": sim.stats.collisions,
