@@ -189,3 +189,24 @@ def test_speed_is_lost_and_drift_appears_in_a_turn():
     assert s.speed_kts[0] < 0.8 * 25.0
     drift = units.norm180(s.heading[0] - s.course[0])
     assert 5.0 < drift < 20.0  # bow inside the turn
+
+
+def test_the_block_path_steps_exactly_as_the_per_array_path():
+    """FleetState/FleetParams made by create/from_classes hold their arrays as one block (one kernel
+    argument); copies without it take the per-array path; both must give the same ships."""
+    p = FleetParams.from_classes([load_class(n) for n in ("CG", "CV", "AOR")])
+    a = FleetState.create(p, [0, 500, 900], [0, 0, 100], [0, 90, 200], [10.0, 25.0, 5.0])
+    b = dataclasses.replace(a, **{f.name: getattr(a, f.name).copy() for f in dataclasses.fields(a)})
+    q = dataclasses.replace(p)
+    assert a.block is not None and p.block is not None
+    assert b.__dict__.get("block") is None and q.__dict__.get("block") is None
+    a.ordered_heading[:] = b.ordered_heading[:] = [45.0, 300.0, 180.0]
+    a.ordered_speed[:] = b.ordered_speed[:] = [20.0, 10.0, 15.0]
+    for _ in range(300):
+        step(a, p, 0.1)
+        step(b, q, 0.1)
+    for f in dataclasses.fields(a):
+        np.testing.assert_array_equal(getattr(a, f.name), getattr(b, f.name))
+    assert 5.0 < a.heading[0] < 45.0  # (and they really turn, to starboard, towards 045)
+    a.x = a.x.copy()  # a field replaced: the block no longer holds it, so it is dropped
+    assert a.block is None

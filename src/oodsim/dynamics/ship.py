@@ -304,8 +304,27 @@ def norrbin_steady_rate(delta_rad, k_prime, alpha):
     return out.reshape(shape)
 
 
+class _Blocked:
+    """A dataclass of equal-length float arrays that may hold them as the rows of one 2-D `block`
+    (one kernel argument instead of one per field, ~60 ns each); assigning a field drops the block."""
+
+    def __setattr__(self, name, value):
+        if name in self.__dataclass_fields__ and self.__dict__.get("block") is not None:
+            object.__setattr__(self, "block", None)
+        object.__setattr__(self, name, value)
+
+    def make_block(self):
+        """Copy the fields into one (fields, n) block and make them its rows."""
+        names = list(self.__dataclass_fields__)
+        block = np.array([np.asarray(getattr(self, k), dtype=float) for k in names])
+        for k, row in zip(names, block):
+            object.__setattr__(self, k, row)
+        object.__setattr__(self, "block", block)
+        return self
+
+
 @dataclass
-class FleetParams:
+class FleetParams(_Blocked):
     """Per-ship coefficients as arrays (yards, seconds, degrees, rpm)."""
 
     length_yd: np.ndarray
@@ -359,11 +378,11 @@ class FleetParams:
             roll_omega=col(lambda c: 2.0 * np.pi / c.roll_period_s),
             roll_zeta=col(lambda c: c.roll_damping),
             heel_arm=col(lambda c: (c.kg_m - 0.5 * c.draft_m) / c.gm_m),
-        )
+        ).make_block()
 
 
 @dataclass
-class FleetState:
+class FleetState(_Blocked):
     """State and standing orders of N ships, one array each (yards, degrees true, knots at the API)."""
 
     x: np.ndarray
@@ -393,7 +412,7 @@ class FleetState:
                    n=u / params.u_max * params.n_max, rudder=np.zeros(n), roll=np.zeros(n),
                    roll_rate=np.zeros(n), ordered_heading=hdg.copy(), ordered_speed=arr(speed_kts),
                    rudder_order=np.full(n, np.nan), rudder_limit=params.rudder_normal.copy(),
-                   rpm_order=np.full(n, np.nan))
+                   rpm_order=np.full(n, np.nan)).make_block()
 
     @property
     def speed_kts(self) -> np.ndarray:
@@ -427,6 +446,14 @@ def propagate_speed(u0, thrust, drag, h):
     return u1.reshape(shape), dist.reshape(shape)
 
 
+@njit(cache=True)
+def _step_block(h, S, P):
+    """_step_kernel on the blocks of FleetState and FleetParams (rows in field order, checked below)."""
+    _step_kernel(h, S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8], S[9], S[10], S[11], S[12], S[13], S[14],
+                 P[0], P[2], P[3], P[4], P[5], P[6], P[8], P[9], P[10], P[11], P[12], P[13], P[14], P[15], P[16], P[17],
+                 P[18], P[19], P[20], P[21])
+
+
 def step(state: FleetState, p: FleetParams, h: float) -> None:
     """Advance every ship by h seconds in place (orders held over the step).
 
@@ -434,8 +461,22 @@ def step(state: FleetState, p: FleetParams, h: float) -> None:
     makes them); the work is `_step_kernel`.
     """
     s = state
+    sb, pb = s.__dict__.get("block"), p.__dict__.get("block")
+    if sb is not None and pb is not None:
+        _step_block(float(h), sb, pb)
+        return
     _step_kernel(float(h), s.x, s.y, s.heading, s.course, s.r, s.u, s.n, s.rudder, s.roll, s.roll_rate,
                  s.ordered_heading, s.ordered_speed, s.rudder_order, s.rudder_limit, s.rpm_order,
                  p.length_yd, p.k_prime, p.t_prime, p.alpha, p.drift_coeff, p.speed_loss_coeff, p.rudder_hard,
                  p.rudder_rate, p.k1, p.helm_zeta, p.u_max, p.n_max, p.accel_max, p.feedback_gain,
                  p.astern_thrust, p.astern_rpm, p.shaft_rate, p.roll_omega, p.roll_zeta, p.heel_arm)
+
+
+assert list(FleetState.__dataclass_fields__) == [
+    "x", "y", "heading", "course", "r", "u", "n", "rudder", "roll", "roll_rate", "ordered_heading", "ordered_speed",
+    "rudder_order", "rudder_limit", "rpm_order"], "_step_block reads FleetState's block rows in this order"
+assert [list(FleetParams.__dataclass_fields__)[k] for k in (0, 2, 3, 4, 5, 6, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17,
+                                                             18, 19, 20, 21)] == [
+    "length_yd", "k_prime", "t_prime", "alpha", "drift_coeff", "speed_loss_coeff", "rudder_hard", "rudder_rate", "k1",
+    "helm_zeta", "u_max", "n_max", "accel_max", "feedback_gain", "astern_thrust", "astern_rpm", "shaft_rate",
+    "roll_omega", "roll_zeta", "heel_arm"], "_step_block reads FleetParams' block rows in this order"
