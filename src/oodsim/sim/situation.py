@@ -166,8 +166,11 @@ class OODInputs:
 
     def _ship_frame(self, ids, classes, ood, has_goal, num) -> Frame:
         if ids is not self._ids_src or len(ids) != len(self._ids):
-            self._ids_src, self._ids = ids, tuple(ids)
-            self._sym_sig = None
+            new = tuple(ids)
+            if new != self._ids:  # (a new list with the same ships keeps the keys, symbols and signature)
+                self._ids = new
+                self._sym_sig = None
+            self._ids_src = ids
         sym_sig = has_goal.tobytes()
         if sym_sig != self._sym_sig:
             self._sym_sig = sym_sig
