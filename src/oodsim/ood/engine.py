@@ -288,12 +288,12 @@ class _FactTable:
                 self.retract_all()
             return False
         if frame.sig is not self.sig and frame.sig != self.sig:
-            codes = frame.codes
+            codes = None if frame.codes is None else frame.codes()
             if codes is not None and codes.shape[0] > 1 and not (codes[1:] > codes[:-1]).all():
                 codes = None  # (a caller's pairs out of order)
             if codes is not None and self.codes is not None and (frame.space is self.space
                                                                  or frame.space == self.space):
-                self._rekey_codes(frame)
+                self._rekey_codes(frame, codes)
             else:
                 self._rekey(list(frame.keys()), frame.num, frame.sym)
             self.codes = None if codes is None else codes.copy()
@@ -364,10 +364,10 @@ class _FactTable:
         self._carry(src, gone, num, sym, keys.__getitem__)
         self.keys, self.index = list(keys), index
 
-    def _rekey_codes(self, frame: Frame):
+    def _rekey_codes(self, frame: Frame, codes: np.ndarray):
         """_rekey for frames with codes: a sorted search of the new codes among the old, Python work
         only for the facts that come and go (the usual change in a big fleet: a few contacts a cycle)."""
-        old, new = self.codes, frame.codes
+        old, new = self.codes, codes
         pos = np.minimum(np.searchsorted(old, new), max(len(old) - 1, 0))
         hit = old[pos] == new if len(old) else np.zeros(len(new), dtype=bool)
         src = np.where(hit, pos, -1)

@@ -68,7 +68,7 @@ class Frame:
     `sig` is equal between two cycles exactly when the keys are the same in the same order, so the
     keys themselves (`keys()`, built lazily) are only needed when the fact set changes.  `own` is the
     index of the ship each row belongs to (for dropping rows of ships the OOD does not drive).
-    Pair frames also carry `codes`, one strictly increasing integer per key within `space` (the ship
+    Pair frames also carry `codes()`, one strictly increasing integer per key within `space` (the ship
     list), and `key(j)`: the engine then matches a changed fact set with a sorted search instead of
     building every key.
     """
@@ -79,7 +79,7 @@ class Frame:
     sym: list  # n tuples of str, one per row, in sym_slots order
     own: np.ndarray | None = None  # (n,) int64
     ood: np.ndarray | None = None  # ship frames: (n,) bool, the rows the OOD drives
-    codes: np.ndarray | None = None  # (n,) int64, strictly increasing: the keys as numbers in `space`
+    codes: Callable[[], np.ndarray] | None = None  # -> (n,) int64, increasing: the keys as numbers in `space`
     space: object = None
     key: Callable[[int], tuple] | None = None  # the key of row j
 
@@ -91,10 +91,10 @@ class Frame:
         if keep.all():
             return self
         idx = np.flatnonzero(keep)
-        keys, key = self.keys, self.key
+        keys, key, codes = self.keys, self.key, self.codes
         return Frame((self.sig, keep.tobytes()), lambda: [keys()[i] for i in idx], self.num[idx],
                      [self.sym[i] for i in idx], None if self.own is None else self.own[idx],
-                     None if self.ood is None else self.ood[idx], None if self.codes is None else self.codes[idx],
+                     None if self.ood is None else self.ood[idx], None if self.codes is None else (lambda: codes()[idx]),
                      self.space, None if key is None else (lambda j: key(int(idx[j]))))
 
 
@@ -235,7 +235,7 @@ def pair_frame(ships: Frame, own: np.ndarray, oth: np.ndarray, num: np.ndarray, 
     idt = ships.sig
     return Frame((idt, own.tobytes(), oth.tobytes()),
                  lambda: [(idt[a], idt[b]) for a, b in zip(own.tolist(), oth.tolist())], num, sym, own,
-                 codes=own * len(idt) + oth, space=idt, key=lambda j: (idt[own[j]], idt[oth[j]]))
+                 codes=lambda: own * len(idt) + oth, space=idt, key=lambda j: (idt[own[j]], idt[oth[j]]))
 
 
 def per_ship_frame(ships: Frame, num: np.ndarray, sym: list, valid: np.ndarray | None = None) -> Frame:
