@@ -321,7 +321,7 @@
   =>
   (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading ?crs) (speed ?spd)
                   (rules (add-rule ?r colreg-avoid-steer))
-                  (why (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs ?aim)))))
+                  (why-fn why-encounter) (why-args ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs ?aim))))
 
 (defrule colreg-stand-on-hold
   "Rule 17 a i: the stand-on vessel keeps her course and speed (outranks zone and transit turns,
@@ -334,7 +334,7 @@
   =>
   (assert (intent (own ?o) (level ?*hold*) (rank ?cpa) (heading ?oh) (speed ?os)
                   (rules (add-rule ?r colreg-stand-on-hold))
-                  (why (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?oh ?os ?os "")))))
+                  (why-fn why-encounter) (why-args ?sit ?c ?rb ?rg ?cpa ?tc ?in ?oh ?os ?os ""))))
 
 (defrule colreg-resume-goal
   "Clear of every avoiding encounter: head for the goal again at the speed held before."

@@ -208,7 +208,11 @@
   (slot heading (type FLOAT) (default -1.0))  ; deg true; -1 = keep the ordered heading
   (slot speed (type FLOAT) (default -1.0))    ; kt; -1 = keep the ordered speed
   (multislot rules (type SYMBOL))
-  (slot why (type STRING) (default "")))
+  (slot why (type STRING) (default ""))
+  ;; or the why made only if the intent becomes an order: (funcall why-fn (expand$ why-args)).
+  ;; Formatting a why is the dearest part of a rule that re-fires on every contact update.
+  (slot why-fn (type SYMBOL) (default nil))
+  (multislot why-args))
 
 (deftemplate order "At most one per ship per cycle; Python reads and retracts it."
   (slot ship (type SYMBOL))
@@ -405,13 +409,15 @@
   "The highest intent (then the smallest rank) of each ship becomes its order, if it changes
    her ordered heading or speed (a hold intent only keeps lower ones out)."
   (declare (salience ?*select*))
-  (intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s) (rules $?r) (why ?w))
+  (intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s) (rules $?r) (why ?w) (why-fn ?wf)
+          (why-args $?wa))
   (not (intent (own ?o) (level ?l2&:(> ?l2 ?l))))
   (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k))))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (test (or (and (>= ?h 0.0) (> (abs (angle-diff ?h ?oh)) 0.05))
             (and (>= ?s 0.0) (> (abs (- ?s ?os)) 0.005))))
   =>
+  (if (neq ?wf nil) then (bind ?w (funcall ?wf (expand$ ?wa))))
   (assert (order (ship ?o) (heading ?h) (speed ?s) (priority ?l) (rules ?r) (why ?w))))
 
 ;;; ================================================================ box world, helicopter, missile
