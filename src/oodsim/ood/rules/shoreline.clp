@@ -63,13 +63,26 @@
   (if (not-reversing ?o ?heading ?ordered ?tu) then ?tu
    else (open-turn-on (turn-dir ?heading ?ordered) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)))
 
+(deffunction why-shore-proposal "Why of taking a zone proposal (its own why, or made from its why-fn)."
+  (?rg ?how ?lim ?ph ?pw ?pwf $?pwa)
+  (if (neq ?pwf nil) then (bind ?pw (funcall ?pwf (expand$ ?pwa))))
+  (format nil "shore %s yd %s (limit %s yd); %s → steer %s" (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph)))
+
+(deffunction why-shore-open "Why of an open-side shore turn."
+  (?rg ?how ?lim ?tu ?target ?sp ?a)
+  (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s%s"
+          (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu)) (if (> ?tu 0.0) then "starboard" else "port")
+          (fmt-deg ?target)
+          (if (>= ?sp 0.0) then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a)) else "")))
+
 (defrule shore-near-steer-proposal
   "Shore near and the zone's turn leads to open water (the ray nearest its heading clear beyond
    shore-clear-factor * the limit), or is a channel beacon whose ray is clear beyond the limit:
    take the zone's heading."
   (declare (salience ?*shore*))
   (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
-           (proposal (own ?o) (heading ?ph) (turn ?tu) (trusted ?tr) (rule ?pr) (why ?pw))
+           (proposal (own ?o) (heading ?ph) (turn ?tu) (trusted ?tr) (rule ?pr) (why ?pw) (why-fn ?pwf)
+                     (why-args $?pwa))
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh))
@@ -84,8 +97,7 @@
                                  (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))))
   (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (rules ?fr ?pr shore-near-steer-proposal)
-                  (why (format nil "shore %s yd %s (limit %s yd); %s → steer %s"
-                               (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph))))))
+                  (why-fn why-shore-proposal) (why-args ?rg ?how ?lim ?ph ?pw ?pwf ?pwa))))
 
 (defrule shore-near-steer-open-side
   "Shore near: turn 30, 60 or 90 degrees toward the side with open water (ray-cast clear ranges);
@@ -109,12 +121,7 @@
                                                 (* ?*shore-clear-factor* ?lim)))
                   (speed ?sp)
                   (rules ?fr shore-near-steer-open-side)
-                  (why (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s%s"
-                               (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu))
-                               (if (> ?tu 0.0) then "starboard" else "port") (fmt-deg ?target)
-                               (if (>= ?sp 0.0)
-                                then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a))
-                                else ""))))))
+                  (why-fn why-shore-open) (why-args ?rg ?how ?lim ?tu ?target ?sp ?a))))
 
 (defrule shore-remember-turn
   "An order given by a shore rule: remember its heading (not logical: it outlives the shore facts),

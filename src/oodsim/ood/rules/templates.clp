@@ -187,7 +187,9 @@
   (slot turn (type FLOAT))                    ; deg signed, + = starboard (heading - own heading)
   (slot trusted (type SYMBOL) (allowed-symbols no yes) (default no)) ; channel beacons: yes
   (slot rule (type SYMBOL))
-  (slot why (type STRING) (default "")))
+  (slot why (type STRING) (default ""))
+  (slot why-fn (type SYMBOL) (default nil))  ; or the why made when used, as for an intent
+  (multislot why-args))
 
 (deftemplate arrived "Own ship reached this goal."
   (slot own (type SYMBOL)) (slot goal-x (type FLOAT)) (slot goal-y (type FLOAT)))

@@ -4,7 +4,16 @@
 ;;; it.  Zones I-III (open water): heading + centre relative bearing / zone-divisor (the seed's
 ;;; deliberately partial turn).  Zones IV-V (the channel): steer straight at a beacon, D when the
 ;;; heading is in beacon-d-from..beacon-d-to (340-160), else F.  Priority ?*zone* is free for
-;;; zone or box rules that act on their own.
+;;; zone or box rules that act on their own.  A proposal's why is made only when a shore rule's
+;;; intent that takes it becomes an order (why-fn, why-args): these rules re-fire whenever the ship
+;;; fact changes.
+
+(deffunction why-zone-centre "Why of a zone I-III proposal." (?z ?rb ?tu)
+  (format nil "zone %s centre %s° rel, turn %d° %s" ?z (fmt-deg ?rb) (integer (round (abs ?tu)))
+          (if (>= ?tu 0.0) then "right" else "left")))
+
+(deffunction why-zone-beacon "Why of a channel (zones IV-V) proposal." (?z ?b ?h ?bb)
+  (format nil "zone %s channel, heading %s → beacon %s bears %s" ?z (fmt-deg ?h) ?b (fmt-deg ?bb)))
 
 (defrule zone-open-water-propose-centre
   "Zones I-III: turn a third (zone-divisor) of the way toward the zone's centre, at least ?*alter*."
@@ -18,9 +27,7 @@
   (if (< (abs ?tu) ?*alter*) then (bind ?tu (* (if (>= ?rb 0.0) then 1.0 else -1.0) ?*alter*)))
   (assert (proposal (own ?o) (heading (norm360 (+ ?h ?tu))) (turn ?tu) (trusted no)
                     (rule zone-open-water-propose-centre)
-                    (why (format nil "zone %s centre %s° rel, turn %d° %s" ?z (fmt-deg ?rb)
-                                 (integer (round (abs ?tu)))
-                                 (if (>= ?tu 0.0) then "right" else "left"))))))
+                    (why-fn why-zone-centre) (why-args ?z ?rb ?tu))))
 
 (defrule zone-channel-propose-beacon-d
   "Zones IV-V, heading from beacon-d-from to beacon-d-to (340-160): steer at beacon D."
@@ -31,8 +38,7 @@
   =>
   (assert (proposal (own ?o) (heading (norm360 ?bd)) (turn (angle-diff ?bd ?h)) (trusted yes)
                     (rule zone-channel-propose-beacon-d)
-                    (why (format nil "zone %s channel, heading %s → beacon D bears %s" ?z
-                                 (fmt-deg ?h) (fmt-deg ?bd))))))
+                    (why-fn why-zone-beacon) (why-args ?z D ?h ?bd))))
 
 (defrule zone-channel-propose-beacon-f
   "Zones IV-V, any other heading: steer at beacon F."
@@ -43,5 +49,4 @@
   =>
   (assert (proposal (own ?o) (heading (norm360 ?bf)) (turn (angle-diff ?bf ?h)) (trusted yes)
                     (rule zone-channel-propose-beacon-f)
-                    (why (format nil "zone %s channel, heading %s → beacon F bears %s" ?z
-                                 (fmt-deg ?h) (fmt-deg ?bf))))))
+                    (why-fn why-zone-beacon) (why-args ?z F ?h ?bf))))
