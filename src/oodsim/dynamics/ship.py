@@ -454,6 +454,14 @@ def _step_block(h, S, P):
                  P[18], P[19], P[20], P[21])
 
 
+def load_kernels() -> None:
+    """Load (or compile) the step kernel now rather than in the first step."""
+    from numba import types
+
+    block = types.float64[:, ::1]
+    _step_block.compile((types.float64, block, block))
+
+
 def step(state: FleetState, p: FleetParams, h: float) -> None:
     """Advance every ship by h seconds in place (orders held over the step).
 

@@ -481,6 +481,7 @@ class OODEngine:
         self.notices: list[dict] = []
         self._ood = None
         self._ood_sig = None
+        changed_cells4(*(_NONE * 4))  # load the compiled deadband test now, not in the first cycle
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
         self._air_facts = False

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
-from ..dynamics.ship import step as physics_step
+from ..dynamics.ship import load_kernels as load_physics_kernels, step as physics_step
 from ..errors import UserError
 from ..sensing.contacts import contacts as sense_contacts
 from ..sensing.hulls import hull_aground, hull_overlaps
@@ -90,6 +90,9 @@ class Simulation:
         self._ood_bytes, self._ood_any = None, False
         self._last_contacts = None  # the general path's contact table of the last cycle
         self._fused = FusedCycle(self) if 0 < len(self.fleet) <= DENSE_SHIPS else None
+        if self._fused is not None:
+            self._fused.run()  # load its compiled code now (it only reads the state), not in the first cycle
+        load_physics_kernels()
         self._fused_k = -1  # step of the last fused cycle
         self._fused_incidents = None  # (hull pairs, aground) of that cycle
         self._picture = None  # (step k, surface_picture() result) cache
