@@ -481,7 +481,8 @@ class OODEngine:
         self.notices: list[dict] = []
         self._ood = None
         self._ood_sig = None
-        changed_cells4(*(_NONE * 4))  # load the compiled deadband test now, not in the first cycle
+        self._cells = np.empty(1024, dtype=np.int64)  # changed_cells4's output, grown as needed
+        changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
         self._air_facts = False
@@ -556,18 +557,21 @@ class OODEngine:
         return self._sync_tables((self._ships, ships), (self._contacts, contacts), (self._shore, shore),
                                  (self._zones, zones))
 
-    @staticmethod
-    def _sync_tables(a, b, c, d) -> int:
+    def _sync_tables(self, a, b, c, d) -> int:
         """sync() of four (table, frame) pairs with one deadband kernel call for all of them."""
         (ta, fa), (tb, fb), (tc, fc), (td, fd) = a, b, c, d
         pa, pb, pc, pd = ta.prepare(fa), tb.prepare(fb), tc.prepare(fc), td.prepare(fd)
-        cells = changed_cells4(*(ta.deadband(fa) if pa else _NONE), *(tb.deadband(fb) if pb else _NONE),
-                               *(tc.deadband(fc) if pc else _NONE), *(td.deadband(fd) if pd else _NONE))
-        if cells.shape[0] == 4 and ta.quiet(fa) and tb.quiet(fb) and tc.quiet(fc) and td.quiet(fd):
+        size = (4 + (fa.num.size if pa else 0) + (fb.num.size if pb else 0) + (fc.num.size if pc else 0)
+                + (fd.num.size if pd else 0))
+        if size > self._cells.shape[0]:
+            self._cells = np.empty(2 * size, dtype=np.int64)
+        cells = self._cells
+        end = changed_cells4(cells, *(ta.deadband(fa) if pa else _NONE), *(tb.deadband(fb) if pb else _NONE),
+                             *(tc.deadband(fc) if pc else _NONE), *(td.deadband(fd) if pd else _NONE))
+        if end == 4 and ta.quiet(fa) and tb.quiet(fb) and tc.quiet(fc) and td.quiet(fd):
             return 0  # the usual cycle: no cell moved, no symbol changed
         written, k = 0, 4
-        for t, f, ok, m in ((ta, fa, pa, cells[0]), (tb, fb, pb, cells[1]), (tc, fc, pc, cells[2]),
-                            (td, fd, pd, cells[3])):
+        for t, f, ok, m in zip((ta, tb, tc, td), (fa, fb, fc, fd), (pa, pb, pc, pd), cells[:4].tolist()):
             if ok:
                 written += t.apply(f, cells[k:k + m])
             k += m

@@ -144,9 +144,9 @@ def _changed_into(num, last, tol, angle, out, m):
 
 
 @njit(cache=True)
-def changed_cells4(n0, l0, t0, a0, n1, l1, t1, a1, n2, l2, t2, a2, n3, l3, t3, a3):
-    """changed_cells of four tables in one call: [m0, m1, m2, m3, the m0 cells of table 0, ...]."""
-    out = np.empty(4 + n0.size + n1.size + n2.size + n3.size, dtype=np.int64)
+def changed_cells4(out, n0, l0, t0, a0, n1, l1, t1, a1, n2, l2, t2, a2, n3, l3, t3, a3):
+    """changed_cells of four tables in one call, into `out` (at least 4 + all their cells long):
+    [m0, m1, m2, m3, the m0 cells of table 0, ...]; returns how much of `out` that is."""
     m = 4
     e = _changed_into(n0, l0, t0, a0, out, m)
     out[0], m = e - m, e
@@ -156,7 +156,7 @@ def changed_cells4(n0, l0, t0, a0, n1, l1, t1, a1, n2, l2, t2, a2, n3, l3, t3, a
     out[2], m = e - m, e
     e = _changed_into(n3, l3, t3, a3, out, m)
     out[3], m = e - m, e
-    return out[:m]
+    return m
 
 
 # ---------------------------------------------------------------- dicts of arrays -> frames
