@@ -108,3 +108,33 @@ def test_bad_input_is_one_line_and_exit_2(args, needle, capsys):
     assert main(["dis"] + args) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("oodsim: error:") and needle in lines[0], lines
+
+
+def test_run_with_dis_bundle_packs_pdus_into_one_datagram(tmp_path):
+    """oodsim run --dis --dis-bundle 1440: both ships' first Entity State PDUs leave in one datagram."""
+    port = free_port()
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    rx.bind(("", port))
+    rx.settimeout(20)
+    proc = subprocess.Popen([sys.executable, "-m", "oodsim.cli", "run", "imazu-01", "--dis", "--dis-port", str(port),
+                             "--dis-bundle", "1440", "--duration", "3", "--quiet", "--out", str(tmp_path / "r")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    sizes = []
+    try:
+        while not sizes:
+            data, _ = rx.recvfrom(65536)
+            if data[2] == 1:  # Entity State
+                sizes.append(len(data))
+    finally:
+        rx.close()
+        out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert sizes[0] == 2 * 144  # two PDUs back to back (each 144 bytes with no articulation)
+
+
+def test_run_rejects_a_bundle_smaller_than_a_pdu(capsys):
+    from oodsim.cli import main
+
+    assert main(["run", "imazu-01", "--dis", "--dis-bundle", "100", "--duration", "1", "--quiet"]) == 2
+    assert "--dis-bundle" in capsys.readouterr().err

@@ -64,6 +64,9 @@ def add_dis_arguments(p) -> None:
     g.add_argument("--dis-timeout", type=float, default=12.0, help="seconds before a silent remote entity is dropped")
     g.add_argument("--dis-loss", type=float, default=0.0,
                    help="fraction of our PDUs dropped on purpose (robustness tests)")
+    g.add_argument("--dis-bundle", type=int, default=0, metavar="BYTES",
+                   help="pack each cycle's Entity State PDUs into datagrams of up to BYTES (e.g. 1440: 10 PDUs; "
+                   "0 = one PDU per datagram, what most DIS tools and tshark expect)")
 
 
 def dis_observer(args, scenario):
@@ -80,10 +83,14 @@ def dis_observer(args, scenario):
     if not 1 <= args.exercise <= 255:
         raise UserError(f"--exercise: {args.exercise} is outside the allowed range 1-255")
     _check_positive("--dis-timeout", args.dis_timeout)
+    if args.dis_bundle and not 144 <= args.dis_bundle <= 65507:
+        raise UserError(f"--dis-bundle: {args.dis_bundle} is outside the allowed range 144-65507 bytes "
+                        "(an Entity State PDU is 144; a UDP datagram holds 65,507), or 0 for none")
     try:
         link = DisLink(Frame(*scenario.origin), address=args.dis_address, port=args.dis_port,
                        exercise=args.exercise, site=args.site, application=args.application,
-                       timeouts={c: args.dis_timeout for c in (*CLASSES, UNKNOWN_CLASS)}, loss=args.dis_loss, seed=scenario.seed)
+                       timeouts={c: args.dis_timeout for c in (*CLASSES, UNKNOWN_CLASS)}, loss=args.dis_loss, seed=scenario.seed,
+                       bundle_bytes=args.dis_bundle)
     except (ValueError, OSError) as exc:
         raise UserError(f"--dis: cannot join the exercise at {args.dis_address}:{args.dis_port}: {exc}") from None
     return DisObserver(link)
