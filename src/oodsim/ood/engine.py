@@ -314,8 +314,10 @@ class _FactTable:
         of a prepared frame; returns the facts written."""
         num, sym = frame.num, frame.sym
         same_sym = sym is self.last_sym or sym == self.last_sym
-        if same_sym and not cells.shape[0]:
-            return 0  # the usual quiet cycle
+        if same_sym:
+            if not cells.shape[0]:
+                return 0  # the usual quiet cycle
+            return self._write_cells(num, cells.tolist())
         changed: dict[int, list] = {}
         if cells.shape[0]:
             k = num.shape[1]
@@ -334,6 +336,21 @@ class _FactTable:
             self._modify(self.facts[r], [(self.num_b[c], float(num[r, c])) for c in changed.get(r, ())],
                          [(self.sym_b[c], sym[r][c]) for c in schanged.get(r, ())])
         return len(rows)
+
+    def _write_cells(self, num: np.ndarray, cells: list) -> int:
+        """Numbers only (the usual change): the cells come row by row, in order."""
+        k, names, facts = num.shape[1], self.num_b, self.facts
+        written, row, slots = 0, -1, []
+        for cell in cells:
+            r, c = divmod(cell, k)
+            if r != row:
+                if slots:
+                    self._modify(facts[row], slots, ())
+                    written += 1
+                row, slots = r, []
+            slots.append((names[c], float(num[r, c])))
+        self._modify(facts[row], slots, ())
+        return written + 1
 
     def _modify(self, fact, nums: list[tuple[bytes, float]], syms: list[tuple[bytes, str]]):
         if self.mod is None:
