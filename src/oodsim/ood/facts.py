@@ -94,7 +94,8 @@ class Frame:
         keys, key, codes = self.keys, self.key, self.codes
         return Frame((self.sig, keep.tobytes()), lambda: [keys()[i] for i in idx], self.num[idx],
                      [self.sym[i] for i in idx], None if self.own is None else self.own[idx],
-                     None if self.ood is None else self.ood[idx], None if self.codes is None else (lambda: codes()[idx]),
+                     None if self.ood is None else self.ood[idx],
+                     None if self.codes is None else (lambda: codes()[idx]),
                      self.space, None if key is None else (lambda j: key(int(idx[j]))))
 
 
@@ -113,23 +114,13 @@ def clean(num):
 def changed_cells(num, last, tol, angle):
     """Cells (row * columns + column) of `num` that moved beyond `tol` (per column) from `last`;
     `last` takes the new values of those cells.  Angle columns compare the short way round."""
-    n, k = num.shape
-    out = np.empty(n * k, dtype=np.int64)
-    m = 0
-    for r in range(n):
-        for c in range(k):
-            d = num[r, c] - last[r, c]
-            if angle[c]:
-                d = (d + 180.0) % 360.0 - 180.0
-            if abs(d) > tol[c]:
-                out[m] = r * k + c
-                last[r, c] = num[r, c]
-                m += 1
-    return out[:m]
+    out = np.empty(num.size, dtype=np.int64)
+    return out[:_changed_into(num, last, tol, angle, out, 0)]
 
 
 @njit(cache=True)
 def _changed_into(num, last, tol, angle, out, m):
+    """changed_cells into out[m:]; returns the end of what was written."""
     n, k = num.shape
     for r in range(n):
         for c in range(k):

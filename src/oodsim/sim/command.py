@@ -89,8 +89,8 @@ def dis_observer(args, scenario):
     try:
         link = DisLink(Frame(*scenario.origin), address=args.dis_address, port=args.dis_port,
                        exercise=args.exercise, site=args.site, application=args.application,
-                       timeouts={c: args.dis_timeout for c in (*CLASSES, UNKNOWN_CLASS)}, loss=args.dis_loss, seed=scenario.seed,
-                       bundle_bytes=args.dis_bundle)
+                       timeouts={c: args.dis_timeout for c in (*CLASSES, UNKNOWN_CLASS)}, loss=args.dis_loss,
+                       seed=scenario.seed, bundle_bytes=args.dis_bundle)
     except (ValueError, OSError) as exc:
         raise UserError(f"--dis: cannot join the exercise at {args.dis_address}:{args.dis_port}: {exc}") from None
     return DisObserver(link)

@@ -213,12 +213,18 @@ class OODInputs:
     def shore_frame(self, ships: Frame, num: np.ndarray) -> Frame:
         """The shore frame from its rows (local ships first; remote ones get none)."""
         n_local, n = num.shape[0], len(ships)
-        if n_local == n:  # our own ships only
-            if len(self._no_sym) != n:
-                self._no_sym, self._own = [()] * n, np.arange(n)
-            idt = ships.sig
-            return Frame((idt, "rows"), lambda: [(i,) for i in idt], num, self._no_sym, self._own)
+        if n_local == n:
+            return self._own_rows(ships, num, None)
         return per_ship_frame(ships, _pad(num, n, FAR), [()] * n, _local(ships, n_local))
+
+    def _own_rows(self, ships: Frame, num: np.ndarray, sym: list | None) -> Frame:
+        """A one-row-per-ship frame of our own ships only (what per_ship_frame makes, from kept parts);
+        sym None: no symbols."""
+        n = len(ships)
+        if len(self._own) != n:
+            self._no_sym, self._own = [()] * n, np.arange(n)
+        idt = ships.sig
+        return Frame((idt, "rows"), lambda: [(i,) for i in idt], num, self._no_sym if sym is None else sym, self._own)
 
     def zones(self, z: ZoneTable | None, ships: Frame) -> Frame | None:
         if z is None:
@@ -237,11 +243,8 @@ class OODInputs:
             self._zone_sig = sig
             self._zone_sym = [(str(z) or "none",) for z in names()]
         n_local, n = num.shape[0], len(ships)
-        if n_local == n:  # our own ships only
-            if len(self._own) != n:
-                self._no_sym, self._own = [()] * n, np.arange(n)
-            idt = ships.sig
-            return Frame((idt, "rows"), lambda: [(i,) for i in idt], num, self._zone_sym, self._own)
+        if n_local == n:
+            return self._own_rows(ships, num, self._zone_sym)
         sym = self._zone_sym + [("none",)] * (n - n_local)
         return per_ship_frame(ships, _pad(num, n, 0.0), sym, _local(ships, n_local))
 
