@@ -499,6 +499,7 @@ class OODEngine:
         self._ood = None
         self._ood_sig = None
         self._cells = np.empty(1024, dtype=np.int64)  # changed_cells4's output, grown as needed
+        self._sync_key = None  # last cycle's frames, tables' `last` arrays and changed_cells4 arguments
         changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
@@ -577,14 +578,22 @@ class OODEngine:
     def _sync_tables(self, a, b, c, d) -> int:
         """sync() of four (table, frame) pairs with one deadband kernel call for all of them."""
         (ta, fa), (tb, fb), (tc, fc), (td, fd) = a, b, c, d
-        pa, pb, pc, pd = ta.prepare(fa), tb.prepare(fb), tc.prepare(fc), td.prepare(fd)
-        size = (4 + (fa.num.size if pa else 0) + (fb.num.size if pb else 0) + (fc.num.size if pc else 0)
-                + (fd.num.size if pd else 0))
-        if size > self._cells.shape[0]:
-            self._cells = np.empty(2 * size, dtype=np.int64)
-        cells = self._cells
-        end = changed_cells4(cells, *(ta.deadband(fa) if pa else _NONE), *(tb.deadband(fb) if pb else _NONE),
-                             *(tc.deadband(fc) if pc else _NONE), *(td.deadband(fd) if pd else _NONE))
+        k = self._sync_key
+        if (k is not None and fa is k[0] and fb is k[1] and fc is k[2] and fd is k[3] and ta.last is k[4]
+                and tb.last is k[5] and tc.last is k[6] and td.last is k[7]):
+            pa, pb, pc, pd = k[8]  # the same frames as last cycle, nothing re-keyed since: as prepared then
+            args = k[9]
+        else:
+            pa, pb, pc, pd = ta.prepare(fa), tb.prepare(fb), tc.prepare(fc), td.prepare(fd)
+            size = (4 + (fa.num.size if pa else 0) + (fb.num.size if pb else 0) + (fc.num.size if pc else 0)
+                    + (fd.num.size if pd else 0))
+            if size > self._cells.shape[0]:
+                self._cells = np.empty(2 * size, dtype=np.int64)
+            args = (self._cells, *(ta.deadband(fa) if pa else _NONE), *(tb.deadband(fb) if pb else _NONE),
+                    *(tc.deadband(fc) if pc else _NONE), *(td.deadband(fd) if pd else _NONE))
+            self._sync_key = (fa, fb, fc, fd, ta.last, tb.last, tc.last, td.last, (pa, pb, pc, pd), args)
+        cells = args[0]
+        end = changed_cells4(*args)
         if end == 4 and ta.quiet(fa) and tb.quiet(fb) and tc.quiet(fc) and td.quiet(fd):
             return 0  # the usual cycle: no cell moved, no symbol changed
         written, k = 0, 4

@@ -168,6 +168,8 @@ class FusedCycle:
             zgrid, zindex, zedges, zgroup, zn, centers, beacons, bd, bf = (
                 _EMPTY_F, _EMPTY_I, _EMPTY_E, _EMPTY_I, 0, _EMPTY_C, _EMPTY_B, -1, -1)
         assert len(SHORE.num_slots) == 4 + len(ray_cols)
+        self._ships = self._contacts = self._shore = self._zones = None  # last cycle's frames
+        self._goals = self._pairs = self._zi = None
         scalars = [units.KNOT_IN_YDS, float(sim.opt.sensor_range_yd), LOOKAHEAD_YD, DR_LENGTH_YD, BEAM_CUTOFF_DEG,
                    BOW_FRACTION]
         self.sf, self.lf = pack([grid, edges, angles, zgrid, zedges, centers, beacons, f.max_speed,
@@ -198,12 +200,24 @@ class FusedCycle:
 
     def frames(self, inputs):
         """Run, then the (ships, contacts, shore, zones) frames for OODEngine.decide from the buffers,
-        with `inputs` (the simulation's OODInputs) keeping their keys and symbols between cycles."""
+        with `inputs` (the simulation's OODInputs) keeping their keys and symbols between cycles.
+        The frames' numbers are the buffers themselves, so a frame whose keys and symbols did not
+        change is last cycle's object again (the engine then skips its re-key checks)."""
         o = self.run()
         m = int(o.info[0])
-        ships = inputs.ship_frame(o.ship, o.has_goal)
-        names = self.zone_names if self.zones else None
-        zidx = o.zidx
-        return (ships, inputs.contact_frame(ships, o.ids[0, :m], o.ids[1, :m], o.con[:m]),
-                inputs.shore_frame(ships, o.shore) if self.chart else None,
-                inputs.zone_frame(ships, o.zone, zidx, lambda: names[zidx]) if names is not None else None)
+        goals = o.has_goal.tobytes()
+        if self._ships is None or goals != self._goals:
+            self._ships, self._goals = inputs.ship_frame(o.ship, o.has_goal), goals
+            self._contacts = self._shore = self._zones = None
+        ships = self._ships
+        pairs = o.ids[:, :m].tobytes()
+        if self._contacts is None or pairs != self._pairs:
+            self._contacts, self._pairs = inputs.contact_frame(ships, o.ids[0, :m], o.ids[1, :m], o.con[:m]), pairs
+        if self.chart and self._shore is None:
+            self._shore = inputs.shore_frame(ships, o.shore)
+        if self.zones:
+            zi = o.zidx.tobytes()
+            if self._zones is None or zi != self._zi:
+                names, zidx = self.zone_names, o.zidx
+                self._zones, self._zi = inputs.zone_frame(ships, o.zone, zidx, lambda: names[zidx]), zi
+        return ships, self._contacts, self._shore, self._zones
