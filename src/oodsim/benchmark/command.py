@@ -185,7 +185,7 @@ def _run_scenario(args, scenario) -> int:
     wall, acc = _timed_run(sim, args, scenario.name)
     n = len(sim.fleet)
     result = {
-        "scenario": scenario.name, "ships": n, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
+        "scenario": scenario.name, "ships": n, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 4),
         "realtime_factor": round(sim.t / wall, 1), "physics_hz": opt.physics_hz, "decision_hz": opt.decision_hz,
         "cycle": "general" if sim._fused is None else "fused",
         "ship_decisions_per_s": round(n * sim.stats.decision_cycles / wall, 1),
