@@ -127,7 +127,7 @@ def run(args) -> int:
     wall, acc = _timed_run(sim, args, f"{args.ships} ships")
     decisions = args.ships * sim.stats.decision_cycles
     result = {
-        "ships": args.ships, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 3),
+        "ships": args.ships, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 4),
         "realtime_factor": round(sim.t / wall, 2), "physics_hz": args.physics_hz,
         "decision_hz": args.decision_hz, "ship_decisions_per_s": round(decisions / wall, 1),
         "baseline_ship_decisions_per_s": None, "speedup_vs_baseline": None,
