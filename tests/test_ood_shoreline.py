@@ -140,6 +140,31 @@ def test_an_avoiding_turn_into_shoal_water_slows_down_instead():
     assert "shoal water" in o[0].why
 
 
+def test_an_avoiding_course_blocked_by_the_shore_ahead_leaves_the_turn_to_the_shore_rules():
+    from test_ood_support import contacts
+
+    # as above, but the shore is also 0.6 x get-no-closer-than ahead (inside shore-blocked-factor x
+    # the limit): keeping her heading would put her aground, so the shore turn (to port, the open
+    # side) outranks the COLREG intent, at the speed COLREG asked for (lake seeds 42, 77, 81, ...;
+    # scenario lake-colreg-shoal) -- before, it waited for the shore at 0.5 x the limit
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 4000], [0, 4000], [0, 270], [15, 15], ood=[True, False],
+              tactical_diameter=[1000.0, 1000.0])
+    sh = shore(ahead=0.6 * LIMIT, stbd=0.8 * LIMIT)
+    sh = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in sh.items()}
+    o = eng.decide(0.0, s, contacts(s), shore=sh)
+    assert [x.ship for x in o] == ["A"]
+    assert o[0].rules[-1] == "shore-near-steer-open-side"
+    assert 180 < o[0].heading < 360 and o[0].speed == pytest.approx(7.5)
+    assert "avoiding course blocked by the shore, 7.5 kt" in o[0].why
+    # the shore ahead beyond shore-blocked-factor x the limit: COLREG keeps the helm (slows)
+    eng = OODEngine("lake")
+    sh = shore(ahead=0.9 * LIMIT, stbd=0.8 * LIMIT)
+    sh = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in sh.items()}
+    o = eng.decide(0.0, s, contacts(s), shore=sh)
+    assert o[0].rules[-1] == "colreg-avoid-slow-instead" and o[0].heading == 0.0
+
+
 def test_a_channel_beacon_across_the_island_is_not_taken(eng):
     # zone V, heading 320: the seed steers at beacon F (bearing 290) -- but the shore on that side
     # (the island) is 400 yd off, so the ship turns to the open side instead
@@ -255,8 +280,9 @@ def test_a_near_point_dead_ahead_or_beyond_the_limit_leaves_the_side_to_the_rays
 
 # Groundings found by `oodsim eval lake`, kept as deterministic scenarios: lake-island-tip (the old
 # rules grounded her on the island's tip at t = 209 s), lake-island-corner (turned to port onto the
-# NW corner at t = 214 s).
-@pytest.mark.parametrize("scenario", ["lake-island-tip", "lake-island-corner"])
+# NW corner at t = 214 s), lake-colreg-shoal (COLREG kept the helm, heading for the NE shore, until
+# the shore was half the limit ahead: aground at t = 504 s).
+@pytest.mark.parametrize("scenario", ["lake-island-tip", "lake-island-corner", "lake-colreg-shoal"])
 def test_grounding_scenarios_found_by_eval_no_longer_ground(oodsim_cmd, tmp_path, scenario):
     import json
     import subprocess

@@ -40,6 +40,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
     "shore_fit_factor": 1.2,  # a turn fits a side when its rays clear this * TD * sin(ray)
     "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
+    "shore_blocked_factor": 0.75,  # x gnct: shore ahead nearer while the avoiding course is blocked: shore outranks COLREG
     "shore_away_min_rel": 5.0,  # deg: a near shore point further off the bow picks the open side (away)
     "zone_divisor": 3.0,  # zones I-III: turn = centre relative bearing / this (seed)
     "beacon_d_from": 340.0,  # deg true: headings from here ...

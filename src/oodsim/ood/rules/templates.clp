@@ -60,6 +60,8 @@
   ?*shore-fit-factor* = 1.2   ; a turning circle fits a side when its rays clear this * TD * sin(ray)
   ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
                               ; turning circle fits: stop (take way off, Rule 8 e)
+  ?*shore-blocked-factor* = 0.75 ; shore ahead nearer than this * gnct while her avoiding course is
+                              ; blocked by the shore (course-blocked): the shore turn outranks COLREG
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
                               ; side of an open-side turn when both circles fit or neither (away)
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
