@@ -232,19 +232,38 @@ def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
     # speed and B does not give way.  With B forward of the beam and CPA still small A alters more;
     # once B is abaft the beam a further turn only brings her astern on a parallel course (imazu-11
     # and -16 ran 1-2 hours beside such a ship; imazu-17, slower, was overtaken 547 yd off): no more.
-    def acted(rel):
+    # Nor when the further turn closes the CPA (B heading 090 at 300 rel: 906 -> 457 yd; imazu-13 ran
+    # an hour beside TS3 after four such steps).
+    def acted(rel, xh=90.0):
         eng = OODEngine("open", params={"tcpa_stand_on": 900.0})
         s = ships(["A", "B"], [0, -5000], [0, 5000], [0, 90], [15, 15], ood=[True, False])
         assert eng.decide(0.0, s, contacts(s)) == []
         act = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
         assert act[0].heading == pytest.approx(60.0) and "colreg-stand-on-act-starboard" in act[0].rules
         tb = np.radians(60.0 + rel)  # B at this relative bearing, 3,500 yd, still closing
-        s = ships(["A", "B"], [0, 3500 * np.sin(tb)], [0, 3500 * np.cos(tb)], [60, 90], [15, 15],
+        s = ships(["A", "B"], [0, 3500 * np.sin(tb)], [0, 3500 * np.cos(tb)], [60, xh], [15, 15],
                   ood=[True, False])
         c = contacts(s)
         assert c["cpa"][0] < 2000.0 and c["tcpa"][0] >= 0.0
         return eng.decide(91.0, s, c)
 
-    more = acted(300.0)  # forward of the port beam: alter alter-step more
+    more = acted(300.0, 120.0)  # forward of the port beam, CPA 0 -> 457 yd: alter alter-step more
     assert more[0].heading == pytest.approx(75.0) and "colreg-give-way-alter-more" in more[0].rules
+    assert acted(300.0) == []  # forward of the beam, but the further turn closes the CPA: hold 060
     assert acted(255.0) == []  # abaft the beam: hold 060
+
+
+# Collisions found by `oodsim eval lake` (2 h runs), kept as deterministic scenarios started a little
+# before the trouble from the run's tracks; each collided with the rules before its fix.
+COLLISION_SCENARIOS = ["lake-standon-port-turn"]
+
+
+@pytest.mark.parametrize("scenario", COLLISION_SCENARIOS)
+def test_collision_scenarios_found_by_eval_no_longer_collide(oodsim_cmd, tmp_path, scenario):
+    import json
+    import subprocess
+    res = subprocess.run([*oodsim_cmd, "run", scenario, "--out", str(tmp_path), "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout.strip().splitlines()[-1])
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0

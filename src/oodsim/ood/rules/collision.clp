@@ -136,34 +136,57 @@
                      (rules colreg-close-quarters-detect))))
 
 ;;; ---------------------------------------------------------------- adjust the encounter
+(deffunction stand-on-side "Side the stand-on vessel acting alone turns to: starboard for a vessel
+  on her port side (Rule 17 c: never to port for her); for one on her starboard side (abaft the beam
+  when being overtaken, or one that has crossed to her starboard bow) the side whose turn of
+  stand-on-alter from her present heading ?h at ?s kt passes the other farther off, starboard on a tie."
+  (?rb ?rg ?tb ?xh ?xs ?h ?s)
+  (if (>= ?rb 180.0) then (return starboard))
+  (bind ?cs (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?h ?*stand-on-alter*)) ?s)))
+  (bind ?cp (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (- ?h ?*stand-on-alter*)) ?s)))
+  (if (> ?cp ?cs) then port else starboard))
+
 (defrule colreg-stand-on-act-starboard
   "Rule 17 a ii, b, c: the give-way vessel is not keeping clear (stand-on-wait after the encounter
    began she has not changed course or speed, CPA still under cpa-risk, TCPA under tcpa-stand-on;
-   or close quarters): act alone, to starboard -- never to port for a vessel on own port side."
+   or close quarters): act alone, to starboard -- never to port for a vessel on own port side.
+   The turn is from the heading she is on (ordered), not the one she had when the encounter began:
+   a shore turn in between made that one stale (lake seed 131: a 130-degree turn at 437 yd)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active)
                    (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(>= ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
+  (contact (own ?o) (other ?c) (rel-bearing ?rb) (other-heading ?xh) (other-speed ?xs)
+           (range ?rg) (true-bearing ?tb)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
             (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
+  (test (eq (stand-on-side ?rb ?rg ?tb ?xh ?xs ?oh ?os) starboard))
   =>
-  (modify ?e (action steer) (course (norm360 (+ ?bh ?*stand-on-alter*))) (alter ?*stand-on-alter*)
+  (modify ?e (action steer) (base-heading ?oh) (course (norm360 (+ ?oh ?*stand-on-alter*)))
+          (alter ?*stand-on-alter*)
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
           (aim "to starboard") (rules (add-rule ?r colreg-stand-on-act-starboard))))
 
 (defrule colreg-stand-on-act-port
-  "Rule 17 a ii: as above for a vessel on own starboard side (being overtaken from the starboard
-   quarter): turn away from her, to port."
+  "Rule 17 a ii: as above for a vessel on own starboard side whom a turn to port passes farther off
+   (being overtaken from the starboard quarter, or she has crossed ahead to the starboard bow): turn
+   away from her, to port.  Only by the CPA of the two turns: the bearing alone turned the cruiser
+   to port across the bow of a carrier 2 degrees on her starboard bow on a near-reciprocal course
+   (lake seed 118, collision)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active)
                    (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(< ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
+  (contact (own ?o) (other ?c) (rel-bearing ?rb) (other-heading ?xh) (other-speed ?xs)
+           (range ?rg) (true-bearing ?tb)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
             (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
+  (test (eq (stand-on-side ?rb ?rg ?tb ?xh ?xs ?oh ?os) port))
   =>
-  (modify ?e (action steer) (course (norm360 (- ?bh ?*stand-on-alter*))) (alter (- 0.0 ?*stand-on-alter*))
+  (modify ?e (action steer) (base-heading ?oh) (course (norm360 (- ?oh ?*stand-on-alter*)))
+          (alter (- 0.0 ?*stand-on-alter*))
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
           (aim "away to port") (rules (add-rule ?r colreg-stand-on-act-port))))
 
@@ -172,13 +195,19 @@
    to starboard (up to alter-max from the base course) -- while the other is forward of the beam.
    Once she is abaft the beam a further turn away only brings her astern onto a parallel course
    (a stand-on vessel acting alone ran ahead of a vessel from her port quarter at the same or a
-   higher speed: the encounter dragged on for an hour, or she was overtaken close aboard)."
+   higher speed: the encounter dragged on for an hour, or she was overtaken close aboard).
+   Only when the further turn opens the CPA: turning on toward the other's course only brings the
+   two onto parallel courses (imazu-13, stand-on acting alone: four steps, each closer, then an
+   hour beside TS3)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs)
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs) (speed ?s)
                    (alter ?a&:(and (>= ?a 0.0) (< ?a ?*alter-max*))) (rules $?r))
   (ship (id ?o) (heading ?h&:(< (abs (angle-diff ?crs ?h)) ?*turn-settle*)))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(>= ?tc 0.0))
-           (rel-bearing ?rb&:(or (<= ?rb 90.0) (>= ?rb 270.0))))
+           (rel-bearing ?rb&:(or (<= ?rb 90.0) (>= ?rb 270.0)))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (> (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?crs (min ?*alter-step* (- ?*alter-max* ?a)))) ?s))
+           (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?crs ?s)) 5.0)))
   =>
   (bind ?step (min ?*alter-step* (- ?*alter-max* ?a)))
   (modify ?e (course (norm360 (+ ?crs ?step))) (alter (+ ?a ?step))
