@@ -267,3 +267,50 @@ def test_collision_scenarios_found_by_eval_no_longer_collide(oodsim_cmd, tmp_pat
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout.strip().splitlines()[-1])
     assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
+
+
+def _shore_stbd_60(clear):
+    """Shore input for two ships: the first has shore `clear` yd off on her starboard 60-deg ray."""
+    from oodsim.ood import BIG
+    return dict(ahead_range=[BIG, BIG], fwd_range=[BIG, BIG], fwd_rel_bearing=[0.0, 0.0],
+                clear=np.array([[BIG, BIG, BIG, BIG, clear, BIG], [BIG] * 6], dtype=float),
+                nearest_range=[clear, BIG])
+
+
+def test_stand_on_with_the_turn_blocked_does_not_slow_into_the_give_way_vessels_path():
+    # A stands on for B crossing from her port side (CPA 849 yd, B passing astern); B does not act,
+    # so A acts alone, but her starboard turn (060) leads into shoal water.  The old rules slowed her
+    # to half speed instead -- to CPA 0: B steers for where she would then be (lake seeds 26, 139,
+    # 060: both ships slowed, collision).  Slowing only when it does not bring B closer, she keeps
+    # her speed.
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, -2400], [0, 1200], [0, 90], [15, 15], ood=[True, False])
+    c = contacts(s)
+    assert eng.decide(0.0, s, c, shore=_shore_stbd_60(300.0)) == []
+    o = eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_stbd_60(300.0))
+    assert all(x.speed < 0.0 or x.speed >= 15.0 for x in o)
+    assert "(action steer)" in eng.facts("encounter")[0] and "(speed 15.0)" in eng.facts("encounter")[0]
+    # with B passing closer astern (283 yd) slowing opens the CPA (B passes ahead): she slows
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, -2400], [0, 2000], [0, 90], [15, 15], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s), shore=_shore_stbd_60(300.0))
+    assert o[0].speed == pytest.approx(7.5) and "colreg-course-blocked-slow" in o[0].rules
+
+
+def test_a_second_encounter_keeps_the_speed_before_any_avoidance():
+    # A gives way to B at close quarters and slows 18 -> 9 kt; C then comes up on her starboard bow.
+    # C's encounter takes the base speed from before B (18 kt, the speed to resume), not the halved
+    # 9 kt (then a close-quarters slow for C halved it again, 4.5 kt), and A's avoiding speed is one
+    # for both encounters (9 kt): two intents at different speeds swapped the order between them
+    # every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes).
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 2000], [0, 2000], [0, 270], [18, 15], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s))
+    assert o[0].speed == pytest.approx(9.0) and "colreg-close-quarters-slow" in o[0].rules
+    s = ships(["A", "B", "C"], [0, 1200, 2828], [0, 2000, -2828], [75, 270, 330], [9, 15, 15],
+              ordered_heading=[o[0].heading, 270, 330], ordered_speed=[9, 15, 15], ood=[True, False, False])
+    eng.decide(1.0, s, contacts(s))
+    enc = {f.split("(other ")[1].split(")")[0]: f for f in eng.facts("encounter")}
+    assert set(enc) == {"B", "C"}
+    assert "(base-speed 18.0)" in enc["C"] and "(speed 9.0)" in enc["C"]
+    assert "(base-speed 18.0)" in enc["B"] and "(speed 9.0)" in enc["B"]

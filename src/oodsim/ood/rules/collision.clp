@@ -23,6 +23,15 @@
   (?h0 ?s0 ?h ?s)
   (and (< (abs (angle-diff ?h ?h0)) ?*not-acting-turn*) (< (abs (- ?s ?s0)) ?*not-acting-speed*)))
 
+(deffunction slow-helps "TRUE if slowing to slow-factor of ?bs kt on heading ?h does not bring the
+  contact closer than holding ?bs (Rule 8 e: slacken speed to avoid collision or to gain time).
+  Slowing brings her closer when the other would pass astern of her: it holds her back on the other's track (a
+  stand-on vessel slowing for a give-way vessel that steers to pass astern of her; and two ships
+  that both slow keep the CPA they had -- lake seeds 139 and 060: both slowed, collision)."
+  (?rg ?tb ?xh ?xs ?h ?bs)
+  (>= (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h (* ?bs ?*slow-factor*)))
+      (- (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?bs)) 5.0)))
+
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
   "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
@@ -125,12 +134,15 @@
    starboard and slow down (Rules 8, 17 b)."
   (declare (salience (- ?*assess* 10)))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*)))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
+  (bind ?crs (norm360 (+ ?oh ?*alter*)))
   (assert (encounter (own ?o) (other ?c) (situation close-quarters) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed (* ?os ?*slow-factor*))
+                     (base-heading ?oh) (base-speed ?os)
+                     (speed (if (slow-helps ?rg ?tb ?xh ?xs ?crs ?os) then (* ?os ?*slow-factor*) else ?os))
                      (course (norm360 (+ ?oh ?*alter*))) (alter ?*alter*) (since ?*now*)
                      (intent "close quarters, alter to starboard and slow") (aim "")
                      (rules colreg-close-quarters-detect))))
@@ -215,14 +227,38 @@
 
 (defrule colreg-close-quarters-slow
   "Close quarters (CPA under cpa-danger, TCPA under tcpa-danger): turning alone cannot clear in
-   time, reduce to slow-factor of the base speed as well."
+   time, reduce to slow-factor of the base speed as well -- if that does not bring her closer
+   (slow-helps, on the avoiding course)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs)
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs) (course ?crs)
                    (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (rules $?r))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
-           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*))))
+           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*)))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (slow-helps ?rg ?tb ?xh ?xs ?crs ?bs))
   =>
   (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-close-quarters-slow))))
+
+(defrule colreg-base-speed-inherit
+  "An encounter that began while another one (or a pending resume) had already slowed her takes
+   the older one's base speed: the speed before any avoidance.  Otherwise each new encounter halved
+   the already halved speed (18 -> 9 -> 4.5 kt) and the resume brought back a slow one."
+  (declare (salience (+ ?*assess* 20)))
+  ?e <- (encounter (own ?o) (state active) (since ?t) (base-speed ?b) (speed ?s))
+  (or (encounter (own ?o) (state active) (since ?t0&:(< ?t0 ?t)) (base-speed ?b0&:(> ?b0 (+ ?b 0.05))))
+      (resume (own ?o) (since ?t0&:(< ?t0 ?t)) (speed ?b0&:(> ?b0 (+ ?b 0.05)))))
+  =>
+  (modify ?e (base-speed ?b0) (speed (if (< ?s (- ?b 0.05)) then (* ?b0 ?*slow-factor*) else ?b0))))
+
+(defrule colreg-slow-share
+  "One avoiding speed per ship: every avoiding encounter of hers takes the slowest.  With one
+   encounter slowed and another not, the two intents (ranked by CPA) swapped the order between
+   full and half speed every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes)."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (action steer) (state active) (speed ?s) (rules $?r))
+  (encounter (own ?o) (action steer) (state active) (speed ?s0&:(< ?s0 (- ?s 0.05))))
+  =>
+  (modify ?e (speed ?s0) (rules (add-rule ?r colreg-slow-share))))
 
 ;;; ---------------------------------------------------------------- end of an encounter
 (deffunction resume-clears "TRUE if own ship steering ?h at ?s kt (the course she would resume)
@@ -323,21 +359,33 @@
   (assert (course-blocked (own ?o) (other ?c) (course ?crs))))
 
 ;;; ---------------------------------------------------------------- intents
+(defrule colreg-course-blocked-slow
+  "The avoiding course would put her aground: take way off instead (slow-factor of the base speed),
+   remembered in the encounter so that the speed does not flip back each time the flag drops (lake
+   seed 26: 12 <-> 6 kt) -- unless slowing on her present heading brings the other closer."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs)
+                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (rules $?r))
+  (course-blocked (own ?o) (other ?c))
+  (ship (id ?o) (heading ?h))
+  (contact (own ?o) (other ?c) (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (slow-helps ?rg ?tb ?xh ?xs ?h ?bs))
+  =>
+  (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-course-blocked-slow))))
+
 (defrule colreg-avoid-slow-instead
-  "The avoiding course would put her aground: keep the heading and take way off instead (slow-factor
-   of the base speed); the shore rules keep her off the shore."
+  "The avoiding course would put her aground: keep the heading at the encounter's speed (slowed by
+   colreg-course-blocked-slow where that helps); the shore rules keep her off the shore."
   (declare (salience ?*collision*))
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
-                      (course ?crs) (base-speed ?bs) (intent ?in) (rules $?r))
+                      (course ?crs) (speed ?spd) (base-speed ?bs) (intent ?in) (rules $?r))
            (course-blocked (own ?o) (other ?c))
            (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
   =>
-  (bind ?spd (* ?*slow-factor* ?bs))
   (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading -1.0) (speed ?spd)
                   (rules (add-rule ?r colreg-avoid-slow-instead))
                   (why (str-cat (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs "")
-                                "; course " (fmt-deg ?crs) " leads into shoal water, slow to "
-                                (fmt-kt ?spd) " kt instead")))))
+                                "; course " (fmt-deg ?crs) " leads into shoal water, keep heading")))))
 
 (defrule colreg-avoid-steer
   "Steer the avoiding course and speed; among several threats the smallest CPA ranks first, then
