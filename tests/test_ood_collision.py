@@ -314,3 +314,17 @@ def test_a_second_encounter_keeps_the_speed_before_any_avoidance():
     assert set(enc) == {"B", "C"}
     assert "(base-speed 18.0)" in enc["C"] and "(speed 9.0)" in enc["C"]
     assert "(base-speed 18.0)" in enc["B"] and "(speed 9.0)" in enc["B"]
+
+
+def test_only_one_gives_way_when_each_has_the_other_on_her_starboard_side():
+    # B nearly dead ahead of A (0.0 rel) crossing to starboard, A on B's starboard bow (074.5 rel),
+    # with an intercept ahead (as the deadbanded slots gave it while A was turning, lake seed 15):
+    # both classified themselves give-way and both turned to starboard (138 yd).  B, who has A
+    # further round on her starboard side, gives way; A stands on.
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 0], [0, 3228], [0, 105.5], [18, 15])
+    c = {**contacts(s), "intercept_range": np.array([3000.0, 3000.0])}
+    o = by_ship(eng.decide(0.0, s, c))
+    assert set(o) == {"B"} and o["B"].rules[0] == "colreg-crossing-starboard-give-way"
+    enc = {f.split("(own ")[1].split(")")[0]: f for f in eng.facts("encounter")}
+    assert "(role stand-on)" in enc["A"] and "colreg-crossing-both-starboard-stand-on" in enc["A"]

@@ -44,6 +44,14 @@
   (assert (risk (own ?o) (other ?c))))
 
 ;;; ---------------------------------------------------------------- classify (one encounter per pair)
+(deffunction both-starboard-other-gives-way "TRUE if each ship has the other on her starboard side
+  (own relative bearing ?rb and target angle ?ta both under stern-sector) and the other sees own
+  ship further round (?ta > ?rb): then she is the one with the other on her starboard side (Rule
+  15) and own ship stands on.  Without it both gave way and both turned to starboard (lake seed 15:
+  the carrier dead ahead of the cruiser, the cruiser 072 on the carrier's bow, 138 yd)."
+  (?rb ?ta)
+  (and (< ?rb ?*stern-sector*) (< ?ta ?*stern-sector*) (> ?ta ?rb)))
+
 (defrule colreg-meeting-detect
   "Head-on (Rule 14): each ship sees the other within meet-sector of her bow; both alter to starboard."
   (declare (salience ?*assess*))
@@ -101,6 +109,7 @@
            (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (< ?rb ?*stern-sector*))
+  (test (not (both-starboard-other-gives-way ?rb ?ta)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
@@ -128,6 +137,24 @@
                      (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
                      (intent "stand on") (aim "")
                      (rules colreg-crossing-port-stand-on))))
+
+(defrule colreg-crossing-both-starboard-stand-on
+  "Crossing (Rules 15, 17), each ship with the other on her starboard side, the other seeing own
+   ship further round (both-starboard-other-gives-way; e.g. she is nearly dead ahead, own ship on
+   her starboard bow): she gives way, own ship stands on."
+  (declare (salience ?*assess*))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
+           (rel-bearing ?rb) (target-angle ?ta))
+  (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
+  (test (both-starboard-other-gives-way ?rb ?ta))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (assert (encounter (own ?o) (other ?c) (situation crossing) (role stand-on) (action hold)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
+                     (intent "stand on") (aim "")
+                     (rules colreg-crossing-both-starboard-stand-on))))
 
 (defrule colreg-close-quarters-detect
   "Close quarters not classified above (e.g. no intercept forward of both beams): alter to
