@@ -328,3 +328,33 @@ def test_only_one_gives_way_when_each_has_the_other_on_her_starboard_side():
     assert set(o) == {"B"} and o["B"].rules[0] == "colreg-crossing-starboard-give-way"
     enc = {f.split("(own ")[1].split(")")[0]: f for f in eng.facts("encounter")}
     assert "(role stand-on)" in enc["A"] and "colreg-crossing-both-starboard-stand-on" in enc["A"]
+
+
+def _shore_ray(row, ray, clear):
+    """Shore input for two ships: ship `row` has shore `clear` yd off on ray index `ray`
+    (0..5 = port 90, 60, 30, starboard 30, 60, 90), everything else open."""
+    from oodsim.ood import BIG
+    cl = np.full((2, 6), BIG)
+    cl[row, ray] = clear
+    return dict(ahead_range=[BIG, BIG], fwd_range=[BIG, BIG], fwd_rel_bearing=[0.0, 0.0], clear=cl,
+                nearest_range=[BIG, BIG])
+
+
+def test_overtaking_with_the_turn_blocked_drops_back_and_the_overtaken_vessel_keeps_her_speed():
+    # A (18 kt) overtakes B (8 kt) 150 yd off her track.  A's starboard turn leads into shoal water:
+    # at half speed (9 kt) she would still close on B, slowly, for half an hour (lake seed 42: the
+    # cruiser at 9 kt behind the oiler at 6 kt, collision); she drops back to B's speed less 2 kt.
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 150], [0, 2500], [0, 0], [18, 8], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s), shore=_shore_ray(0, 3, 1800.0))
+    assert o[0].ship == "A" and o[0].speed == pytest.approx(6.0) and "colreg-course-blocked-slow" in o[0].rules
+    # B, overtaken, acts alone when A does not keep clear; her turn blocked, she does not slow
+    # (the old rules halved her speed, keeping A alongside longer): she keeps 8 kt.
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 150], [0, 2200], [0, 0], [18, 8], ood=[False, True])
+    c = contacts(s)
+    assert eng.decide(0.0, s, c, shore=_shore_ray(1, 4, 1800.0)) == []
+    assert eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_ray(1, 4, 1800.0)) == []
+    enc = eng.facts("encounter")[0]
+    assert "(situation overtaken)" in enc and "(action steer)" in enc and "(speed 8.0)" in enc
+

@@ -255,10 +255,10 @@
 (defrule colreg-close-quarters-slow
   "Close quarters (CPA under cpa-danger, TCPA under tcpa-danger): turning alone cannot clear in
    time, reduce to slow-factor of the base speed as well -- if that does not bring her closer
-   (slow-helps, on the avoiding course)."
+   (slow-helps, on the avoiding course); not when being overtaken (see colreg-course-blocked-slow)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs) (course ?crs)
-                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (rules $?r))
+                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (situation ~overtaken) (rules $?r))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
            (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*)))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
@@ -386,19 +386,31 @@
   (assert (course-blocked (own ?o) (other ?c) (course ?crs))))
 
 ;;; ---------------------------------------------------------------- intents
+(deffunction blocked-speed "Speed of a ship whose avoiding course is blocked by shoal water:
+  slow-factor of the base speed; when overtaking, no faster than the other less not-acting-speed,
+  so that she drops back astern instead of closing on her slowly for half an hour (lake seed 42:
+  the cruiser at 9 kt behind the oiler at 6 kt in the west bay, collision)."
+  (?sit ?bs ?xs)
+  (if (eq ?sit overtaking)
+      then (max 0.0 (min (* ?bs ?*slow-factor*) (- ?xs ?*not-acting-speed*)))
+      else (* ?bs ?*slow-factor*)))
+
 (defrule colreg-course-blocked-slow
-  "The avoiding course would put her aground: take way off instead (slow-factor of the base speed),
+  "The avoiding course would put her aground: take way off instead (blocked-speed),
    remembered in the encounter so that the speed does not flip back each time the flag drops (lake
-   seed 26: 12 <-> 6 kt) -- unless slowing on her present heading brings the other closer."
+   seed 26: 12 <-> 6 kt) -- unless slowing on her present heading brings the other closer.  Not
+   when being overtaken: the overtaken vessel slowing only keeps the overtaking vessel alongside
+   longer (seed 42); she keeps her speed (Rule 17 a i) and turns if she can."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs)
-                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (rules $?r))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs) (speed ?s)
+                   (situation ?sit&~overtaken) (rules $?r))
   (course-blocked (own ?o) (other ?c))
   (ship (id ?o) (heading ?h))
   (contact (own ?o) (other ?c) (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
-  (test (slow-helps ?rg ?tb ?xh ?xs ?h ?bs))
+  (test (> ?s (+ (blocked-speed ?sit ?bs ?xs) 0.05)))
+  (test (or (eq ?sit overtaking) (slow-helps ?rg ?tb ?xh ?xs ?h ?bs)))
   =>
-  (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-course-blocked-slow))))
+  (modify ?e (speed (blocked-speed ?sit ?bs ?xs)) (rules (add-rule ?r colreg-course-blocked-slow))))
 
 (defrule colreg-avoid-slow-instead
   "The avoiding course would put her aground: keep the heading at the encounter's speed (slowed by
