@@ -358,3 +358,14 @@ def test_overtaking_with_the_turn_blocked_drops_back_and_the_overtaken_vessel_ke
     enc = eng.facts("encounter")[0]
     assert "(situation overtaken)" in enc and "(action steer)" in enc and "(speed 8.0)" in enc
 
+
+def test_close_quarters_starboard_to_starboard_both_turn_away_to_port(eng):
+    # Nearly reciprocal courses, each with the other 20 deg on her starboard bow, CPA 650 yd in under
+    # 2 min, no intercept forward of both beams: close quarters.  The old rules turned both to
+    # starboard, toward each other (lake seed 68: CPA 791 -> 55 yd, collision at t = 236 s); each
+    # turns to the side that passes the other farther off: both to port, away from each other.
+    b = np.radians(20.0)
+    s = ships(["A", "B"], [0, 1900 * np.sin(b)], [0, 1900 * np.cos(b)], [0, 180], [15, 15])
+    o = by_ship(eng.decide(0.0, s, contacts(s)))
+    assert o["A"].heading == pytest.approx(330.0) and o["B"].heading == pytest.approx(150.0)
+    assert all(x.rules[0] == "colreg-close-quarters-detect" for x in o.values())

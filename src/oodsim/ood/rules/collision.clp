@@ -32,6 +32,16 @@
   (>= (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h (* ?bs ?*slow-factor*)))
       (- (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?bs)) 5.0)))
 
+(deffunction turn-side "Side to turn ?turn degrees from heading ?h at ?s kt, away from a contact
+  at relative bearing ?rb: starboard for one on the port side (Rule 17 c: never to port for her);
+  for one on the starboard side the side whose turn passes her farther off (cpa-at), starboard on
+  a tie."
+  (?rb ?rg ?tb ?xh ?xs ?h ?s ?turn)
+  (if (>= ?rb 180.0) then (return starboard))
+  (bind ?cs (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?h ?turn)) ?s)))
+  (bind ?cp (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (- ?h ?turn)) ?s)))
+  (if (> ?cp ?cs) then port else starboard))
+
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
   "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
@@ -157,33 +167,35 @@
                      (rules colreg-crossing-both-starboard-stand-on))))
 
 (defrule colreg-close-quarters-detect
-  "Close quarters not classified above (e.g. no intercept forward of both beams): alter to
-   starboard and slow down (Rules 8, 17 b)."
+  "Close quarters not classified above (e.g. no intercept forward of both beams): alter alter
+   degrees and slow down (Rules 8, 17 b) -- to starboard, or for a vessel on her starboard side to
+   the side that passes her farther off (turn-side).  Two ships each with the other on her
+   starboard bow, passing starboard to starboard, both turned to starboard, toward each other
+   (lake seed 68: CPA 791 -> 55 yd, collision); now both turn away to port."
   (declare (salience (- ?*assess* 10)))
   (risk (own ?o) (other ?c))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*))
-           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs) (rel-bearing ?rb))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
-  (bind ?crs (norm360 (+ ?oh ?*alter*)))
+  (bind ?a (if (eq (turn-side ?rb ?rg ?tb ?xh ?xs ?oh ?os ?*alter*) port) then (- 0.0 ?*alter*) else ?*alter*))
+  (bind ?crs (norm360 (+ ?oh ?a)))
   (assert (encounter (own ?o) (other ?c) (situation close-quarters) (role give-way) (action steer)
                      (base-heading ?oh) (base-speed ?os)
                      (speed (if (slow-helps ?rg ?tb ?xh ?xs ?crs ?os) then (* ?os ?*slow-factor*) else ?os))
-                     (course (norm360 (+ ?oh ?*alter*))) (alter ?*alter*) (since ?*now*)
-                     (intent "close quarters, alter to starboard and slow") (aim "")
+                     (course ?crs) (alter ?a) (since ?*now*)
+                     (intent (if (< ?a 0.0) then "close quarters, alter to port (she is on the starboard bow)"
+                                 else "close quarters, alter to starboard")) (aim "")
                      (rules colreg-close-quarters-detect))))
 
 ;;; ---------------------------------------------------------------- adjust the encounter
-(deffunction stand-on-side "Side the stand-on vessel acting alone turns to: starboard for a vessel
-  on her port side (Rule 17 c: never to port for her); for one on her starboard side (abaft the beam
-  when being overtaken, or one that has crossed to her starboard bow) the side whose turn of
-  stand-on-alter from her present heading ?h at ?s kt passes the other farther off, starboard on a tie."
+(deffunction stand-on-side "Side the stand-on vessel acting alone turns to (turn-side with
+  stand-on-alter): starboard for a vessel on her port side (Rule 17 c), for one on her starboard
+  side (abaft the beam when being overtaken, or one that has crossed to her starboard bow) the
+  side whose turn passes her farther off."
   (?rb ?rg ?tb ?xh ?xs ?h ?s)
-  (if (>= ?rb 180.0) then (return starboard))
-  (bind ?cs (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?h ?*stand-on-alter*)) ?s)))
-  (bind ?cp (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (- ?h ?*stand-on-alter*)) ?s)))
-  (if (> ?cp ?cs) then port else starboard))
+  (turn-side ?rb ?rg ?tb ?xh ?xs ?h ?s ?*stand-on-alter*))
 
 (defrule colreg-stand-on-act-starboard
   "Rule 17 a ii, b, c: the give-way vessel is not keeping clear (stand-on-wait after the encounter
