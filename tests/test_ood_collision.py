@@ -232,19 +232,140 @@ def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
     # speed and B does not give way.  With B forward of the beam and CPA still small A alters more;
     # once B is abaft the beam a further turn only brings her astern on a parallel course (imazu-11
     # and -16 ran 1-2 hours beside such a ship; imazu-17, slower, was overtaken 547 yd off): no more.
-    def acted(rel):
+    # Nor when the further turn closes the CPA (B heading 090 at 300 rel: 906 -> 457 yd; imazu-13 ran
+    # an hour beside TS3 after four such steps).
+    def acted(rel, xh=90.0):
         eng = OODEngine("open", params={"tcpa_stand_on": 900.0})
         s = ships(["A", "B"], [0, -5000], [0, 5000], [0, 90], [15, 15], ood=[True, False])
         assert eng.decide(0.0, s, contacts(s)) == []
         act = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
         assert act[0].heading == pytest.approx(60.0) and "colreg-stand-on-act-starboard" in act[0].rules
         tb = np.radians(60.0 + rel)  # B at this relative bearing, 3,500 yd, still closing
-        s = ships(["A", "B"], [0, 3500 * np.sin(tb)], [0, 3500 * np.cos(tb)], [60, 90], [15, 15],
+        s = ships(["A", "B"], [0, 3500 * np.sin(tb)], [0, 3500 * np.cos(tb)], [60, xh], [15, 15],
                   ood=[True, False])
         c = contacts(s)
         assert c["cpa"][0] < 2000.0 and c["tcpa"][0] >= 0.0
         return eng.decide(91.0, s, c)
 
-    more = acted(300.0)  # forward of the port beam: alter alter-step more
+    more = acted(300.0, 120.0)  # forward of the port beam, CPA 0 -> 457 yd: alter alter-step more
     assert more[0].heading == pytest.approx(75.0) and "colreg-give-way-alter-more" in more[0].rules
+    assert acted(300.0) == []  # forward of the beam, but the further turn closes the CPA: hold 060
     assert acted(255.0) == []  # abaft the beam: hold 060
+
+
+# Collisions found by `oodsim eval lake` (2 h runs), kept as deterministic scenarios started a little
+# before the trouble from the run's tracks; each collided with the rules before its fix.
+COLLISION_SCENARIOS = ["lake-standon-port-turn"]
+
+
+@pytest.mark.parametrize("scenario", COLLISION_SCENARIOS)
+def test_collision_scenarios_found_by_eval_no_longer_collide(oodsim_cmd, tmp_path, scenario):
+    import json
+    import subprocess
+    res = subprocess.run([*oodsim_cmd, "run", scenario, "--out", str(tmp_path), "--quiet"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout.strip().splitlines()[-1])
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
+
+
+def _shore_stbd_60(clear):
+    """Shore input for two ships: the first has shore `clear` yd off on her starboard 60-deg ray."""
+    from oodsim.ood import BIG
+    return dict(ahead_range=[BIG, BIG], fwd_range=[BIG, BIG], fwd_rel_bearing=[0.0, 0.0],
+                clear=np.array([[BIG, BIG, BIG, BIG, clear, BIG], [BIG] * 6], dtype=float),
+                nearest_range=[clear, BIG])
+
+
+def test_stand_on_with_the_turn_blocked_does_not_slow_into_the_give_way_vessels_path():
+    # A stands on for B crossing from her port side (CPA 849 yd, B passing astern); B does not act,
+    # so A acts alone, but her starboard turn (060) leads into shoal water.  The old rules slowed her
+    # to half speed instead -- to CPA 0: B steers for where she would then be (lake seeds 26, 139,
+    # 060: both ships slowed, collision).  Slowing only when it does not bring B closer, she keeps
+    # her speed.
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, -2400], [0, 1200], [0, 90], [15, 15], ood=[True, False])
+    c = contacts(s)
+    assert eng.decide(0.0, s, c, shore=_shore_stbd_60(300.0)) == []
+    o = eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_stbd_60(300.0))
+    assert all(x.speed < 0.0 or x.speed >= 15.0 for x in o)
+    assert "(action steer)" in eng.facts("encounter")[0] and "(speed 15.0)" in eng.facts("encounter")[0]
+    # with B passing closer astern (283 yd) slowing opens the CPA (B passes ahead): she slows
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, -2400], [0, 2000], [0, 90], [15, 15], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s), shore=_shore_stbd_60(300.0))
+    assert o[0].speed == pytest.approx(7.5) and "colreg-course-blocked-slow" in o[0].rules
+
+
+def test_a_second_encounter_keeps_the_speed_before_any_avoidance():
+    # A gives way to B at close quarters and slows 18 -> 9 kt; C then comes up on her starboard bow.
+    # C's encounter takes the base speed from before B (18 kt, the speed to resume), not the halved
+    # 9 kt (then a close-quarters slow for C halved it again, 4.5 kt), and A's avoiding speed is one
+    # for both encounters (9 kt): two intents at different speeds swapped the order between them
+    # every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes).
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 2000], [0, 2000], [0, 270], [18, 15], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s))
+    assert o[0].speed == pytest.approx(9.0) and "colreg-close-quarters-slow" in o[0].rules
+    s = ships(["A", "B", "C"], [0, 1200, 2828], [0, 2000, -2828], [75, 270, 330], [9, 15, 15],
+              ordered_heading=[o[0].heading, 270, 330], ordered_speed=[9, 15, 15], ood=[True, False, False])
+    eng.decide(1.0, s, contacts(s))
+    enc = {f.split("(other ")[1].split(")")[0]: f for f in eng.facts("encounter")}
+    assert set(enc) == {"B", "C"}
+    assert "(base-speed 18.0)" in enc["C"] and "(speed 9.0)" in enc["C"]
+    assert "(base-speed 18.0)" in enc["B"] and "(speed 9.0)" in enc["B"]
+
+
+def test_only_one_gives_way_when_each_has_the_other_on_her_starboard_side():
+    # B nearly dead ahead of A (0.0 rel) crossing to starboard, A on B's starboard bow (074.5 rel),
+    # with an intercept ahead (as the deadbanded slots gave it while A was turning, lake seed 15):
+    # both classified themselves give-way and both turned to starboard (138 yd).  B, who has A
+    # further round on her starboard side, gives way; A stands on.
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 0], [0, 3228], [0, 105.5], [18, 15])
+    c = {**contacts(s), "intercept_range": np.array([3000.0, 3000.0])}
+    o = by_ship(eng.decide(0.0, s, c))
+    assert set(o) == {"B"} and o["B"].rules[0] == "colreg-crossing-starboard-give-way"
+    enc = {f.split("(own ")[1].split(")")[0]: f for f in eng.facts("encounter")}
+    assert "(role stand-on)" in enc["A"] and "colreg-crossing-both-starboard-stand-on" in enc["A"]
+
+
+def _shore_ray(row, ray, clear):
+    """Shore input for two ships: ship `row` has shore `clear` yd off on ray index `ray`
+    (0..5 = port 90, 60, 30, starboard 30, 60, 90), everything else open."""
+    from oodsim.ood import BIG
+    cl = np.full((2, 6), BIG)
+    cl[row, ray] = clear
+    return dict(ahead_range=[BIG, BIG], fwd_range=[BIG, BIG], fwd_rel_bearing=[0.0, 0.0], clear=cl,
+                nearest_range=[BIG, BIG])
+
+
+def test_overtaking_with_the_turn_blocked_drops_back_and_the_overtaken_vessel_keeps_her_speed():
+    # A (18 kt) overtakes B (8 kt) 150 yd off her track.  A's starboard turn leads into shoal water:
+    # at half speed (9 kt) she would still close on B, slowly, for half an hour (lake seed 42: the
+    # cruiser at 9 kt behind the oiler at 6 kt, collision); she drops back to B's speed less 2 kt.
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 150], [0, 2500], [0, 0], [18, 8], ood=[True, False])
+    o = eng.decide(0.0, s, contacts(s), shore=_shore_ray(0, 3, 1800.0))
+    assert o[0].ship == "A" and o[0].speed == pytest.approx(6.0) and "colreg-course-blocked-slow" in o[0].rules
+    # B, overtaken, acts alone when A does not keep clear; her turn blocked, she does not slow
+    # (the old rules halved her speed, keeping A alongside longer): she keeps 8 kt.
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 150], [0, 2200], [0, 0], [18, 8], ood=[False, True])
+    c = contacts(s)
+    assert eng.decide(0.0, s, c, shore=_shore_ray(1, 4, 1800.0)) == []
+    assert eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_ray(1, 4, 1800.0)) == []
+    enc = eng.facts("encounter")[0]
+    assert "(situation overtaken)" in enc and "(action steer)" in enc and "(speed 8.0)" in enc
+
+
+def test_close_quarters_starboard_to_starboard_both_turn_away_to_port(eng):
+    # Nearly reciprocal courses, each with the other 20 deg on her starboard bow, CPA 650 yd in under
+    # 2 min, no intercept forward of both beams: close quarters.  The old rules turned both to
+    # starboard, toward each other (lake seed 68: CPA 791 -> 55 yd, collision at t = 236 s); each
+    # turns to the side that passes the other farther off: both to port, away from each other.
+    b = np.radians(20.0)
+    s = ships(["A", "B"], [0, 1900 * np.sin(b)], [0, 1900 * np.cos(b)], [0, 180], [15, 15])
+    o = by_ship(eng.decide(0.0, s, contacts(s)))
+    assert o["A"].heading == pytest.approx(330.0) and o["B"].heading == pytest.approx(150.0)
+    assert all(x.rules[0] == "colreg-close-quarters-detect" for x in o.values())

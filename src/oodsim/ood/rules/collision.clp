@@ -23,6 +23,25 @@
   (?h0 ?s0 ?h ?s)
   (and (< (abs (angle-diff ?h ?h0)) ?*not-acting-turn*) (< (abs (- ?s ?s0)) ?*not-acting-speed*)))
 
+(deffunction slow-helps "TRUE if slowing to slow-factor of ?bs kt on heading ?h does not bring the
+  contact closer than holding ?bs (Rule 8 e: slacken speed to avoid collision or to gain time).
+  Slowing brings her closer when the other would pass astern of her: it holds her back on the other's track (a
+  stand-on vessel slowing for a give-way vessel that steers to pass astern of her; and two ships
+  that both slow keep the CPA they had -- lake seeds 139 and 060: both slowed, collision)."
+  (?rg ?tb ?xh ?xs ?h ?bs)
+  (>= (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h (* ?bs ?*slow-factor*)))
+      (- (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?bs)) 5.0)))
+
+(deffunction turn-side "Side to turn ?turn degrees from heading ?h at ?s kt, away from a contact
+  at relative bearing ?rb: starboard for one on the port side (Rule 17 c: never to port for her);
+  for one on the starboard side the side whose turn passes her farther off (cpa-at), starboard on
+  a tie."
+  (?rb ?rg ?tb ?xh ?xs ?h ?s ?turn)
+  (if (>= ?rb 180.0) then (return starboard))
+  (bind ?cs (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?h ?turn)) ?s)))
+  (bind ?cp (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (- ?h ?turn)) ?s)))
+  (if (> ?cp ?cs) then port else starboard))
+
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
   "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
@@ -35,6 +54,14 @@
   (assert (risk (own ?o) (other ?c))))
 
 ;;; ---------------------------------------------------------------- classify (one encounter per pair)
+(deffunction both-starboard-other-gives-way "TRUE if each ship has the other on her starboard side
+  (own relative bearing ?rb and target angle ?ta both under stern-sector) and the other sees own
+  ship further round (?ta > ?rb): then she is the one with the other on her starboard side (Rule
+  15) and own ship stands on.  Without it both gave way and both turned to starboard (lake seed 15:
+  the carrier dead ahead of the cruiser, the cruiser 072 on the carrier's bow, 138 yd)."
+  (?rb ?ta)
+  (and (< ?rb ?*stern-sector*) (< ?ta ?*stern-sector*) (> ?ta ?rb)))
+
 (defrule colreg-meeting-detect
   "Head-on (Rule 14): each ship sees the other within meet-sector of her bow; both alter to starboard."
   (declare (salience ?*assess*))
@@ -92,6 +119,7 @@
            (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (< ?rb ?*stern-sector*))
+  (test (not (both-starboard-other-gives-way ?rb ?ta)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
@@ -120,50 +148,96 @@
                      (intent "stand on") (aim "")
                      (rules colreg-crossing-port-stand-on))))
 
-(defrule colreg-close-quarters-detect
-  "Close quarters not classified above (e.g. no intercept forward of both beams): alter to
-   starboard and slow down (Rules 8, 17 b)."
-  (declare (salience (- ?*assess* 10)))
+(defrule colreg-crossing-both-starboard-stand-on
+  "Crossing (Rules 15, 17), each ship with the other on her starboard side, the other seeing own
+   ship further round (both-starboard-other-gives-way; e.g. she is nearly dead ahead, own ship on
+   her starboard bow): she gives way, own ship stands on."
+  (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*)))
+  (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
+           (rel-bearing ?rb) (target-angle ?ta))
+  (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
+  (test (both-starboard-other-gives-way ?rb ?ta))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
+  (assert (encounter (own ?o) (other ?c) (situation crossing) (role stand-on) (action hold)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
+                     (intent "stand on") (aim "")
+                     (rules colreg-crossing-both-starboard-stand-on))))
+
+(defrule colreg-close-quarters-detect
+  "Close quarters not classified above (e.g. no intercept forward of both beams): alter alter
+   degrees and slow down (Rules 8, 17 b) -- to starboard, or for a vessel on her starboard side to
+   the side that passes her farther off (turn-side).  Two ships each with the other on her
+   starboard bow, passing starboard to starboard, both turned to starboard, toward each other
+   (lake seed 68: CPA 791 -> 55 yd, collision); now both turn away to port."
+  (declare (salience (- ?*assess* 10)))
+  (risk (own ?o) (other ?c))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs) (rel-bearing ?rb))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
+  (not (encounter (own ?o) (other ?c)))
+  =>
+  (bind ?a (if (eq (turn-side ?rb ?rg ?tb ?xh ?xs ?oh ?os ?*alter*) port) then (- 0.0 ?*alter*) else ?*alter*))
+  (bind ?crs (norm360 (+ ?oh ?a)))
   (assert (encounter (own ?o) (other ?c) (situation close-quarters) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed (* ?os ?*slow-factor*))
-                     (course (norm360 (+ ?oh ?*alter*))) (alter ?*alter*) (since ?*now*)
-                     (intent "close quarters, alter to starboard and slow") (aim "")
+                     (base-heading ?oh) (base-speed ?os)
+                     (speed (if (slow-helps ?rg ?tb ?xh ?xs ?crs ?os) then (* ?os ?*slow-factor*) else ?os))
+                     (course ?crs) (alter ?a) (since ?*now*)
+                     (intent (if (< ?a 0.0) then "close quarters, alter to port (she is on the starboard bow)"
+                                 else "close quarters, alter to starboard")) (aim "")
                      (rules colreg-close-quarters-detect))))
 
 ;;; ---------------------------------------------------------------- adjust the encounter
+(deffunction stand-on-side "Side the stand-on vessel acting alone turns to (turn-side with
+  stand-on-alter): starboard for a vessel on her port side (Rule 17 c), for one on her starboard
+  side (abaft the beam when being overtaken, or one that has crossed to her starboard bow) the
+  side whose turn passes her farther off."
+  (?rb ?rg ?tb ?xh ?xs ?h ?s)
+  (turn-side ?rb ?rg ?tb ?xh ?xs ?h ?s ?*stand-on-alter*))
+
 (defrule colreg-stand-on-act-starboard
   "Rule 17 a ii, b, c: the give-way vessel is not keeping clear (stand-on-wait after the encounter
    began she has not changed course or speed, CPA still under cpa-risk, TCPA under tcpa-stand-on;
-   or close quarters): act alone, to starboard -- never to port for a vessel on own port side."
+   or close quarters): act alone, to starboard -- never to port for a vessel on own port side.
+   The turn is from the heading she is on (ordered), not the one she had when the encounter began:
+   a shore turn in between made that one stale (lake seed 131: a 130-degree turn at 437 yd)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active)
                    (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(>= ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
+  (contact (own ?o) (other ?c) (rel-bearing ?rb) (other-heading ?xh) (other-speed ?xs)
+           (range ?rg) (true-bearing ?tb)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
             (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
+  (test (eq (stand-on-side ?rb ?rg ?tb ?xh ?xs ?oh ?os) starboard))
   =>
-  (modify ?e (action steer) (course (norm360 (+ ?bh ?*stand-on-alter*))) (alter ?*stand-on-alter*)
+  (modify ?e (action steer) (base-heading ?oh) (course (norm360 (+ ?oh ?*stand-on-alter*)))
+          (alter ?*stand-on-alter*)
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
           (aim "to starboard") (rules (add-rule ?r colreg-stand-on-act-starboard))))
 
 (defrule colreg-stand-on-act-port
-  "Rule 17 a ii: as above for a vessel on own starboard side (being overtaken from the starboard
-   quarter): turn away from her, to port."
+  "Rule 17 a ii: as above for a vessel on own starboard side whom a turn to port passes farther off
+   (being overtaken from the starboard quarter, or she has crossed ahead to the starboard bow): turn
+   away from her, to port.  Only by the CPA of the two turns: the bearing alone turned the cruiser
+   to port across the bow of a carrier 2 degrees on her starboard bow on a near-reciprocal course
+   (lake seed 118, collision)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (base-heading ?bh)
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active)
                    (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb&:(< ?rb 180.0)) (other-heading ?xh) (other-speed ?xs)
+  (contact (own ?o) (other ?c) (rel-bearing ?rb) (other-heading ?xh) (other-speed ?xs)
+           (range ?rg) (true-bearing ?tb)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
             (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
+  (test (eq (stand-on-side ?rb ?rg ?tb ?xh ?xs ?oh ?os) port))
   =>
-  (modify ?e (action steer) (course (norm360 (- ?bh ?*stand-on-alter*))) (alter (- 0.0 ?*stand-on-alter*))
+  (modify ?e (action steer) (base-heading ?oh) (course (norm360 (- ?oh ?*stand-on-alter*)))
+          (alter (- 0.0 ?*stand-on-alter*))
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
           (aim "away to port") (rules (add-rule ?r colreg-stand-on-act-port))))
 
@@ -172,13 +246,19 @@
    to starboard (up to alter-max from the base course) -- while the other is forward of the beam.
    Once she is abaft the beam a further turn away only brings her astern onto a parallel course
    (a stand-on vessel acting alone ran ahead of a vessel from her port quarter at the same or a
-   higher speed: the encounter dragged on for an hour, or she was overtaken close aboard)."
+   higher speed: the encounter dragged on for an hour, or she was overtaken close aboard).
+   Only when the further turn opens the CPA: turning on toward the other's course only brings the
+   two onto parallel courses (imazu-13, stand-on acting alone: four steps, each closer, then an
+   hour beside TS3)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs)
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs) (speed ?s)
                    (alter ?a&:(and (>= ?a 0.0) (< ?a ?*alter-max*))) (rules $?r))
   (ship (id ?o) (heading ?h&:(< (abs (angle-diff ?crs ?h)) ?*turn-settle*)))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(>= ?tc 0.0))
-           (rel-bearing ?rb&:(or (<= ?rb 90.0) (>= ?rb 270.0))))
+           (rel-bearing ?rb&:(or (<= ?rb 90.0) (>= ?rb 270.0)))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (> (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?crs (min ?*alter-step* (- ?*alter-max* ?a)))) ?s))
+           (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?crs ?s)) 5.0)))
   =>
   (bind ?step (min ?*alter-step* (- ?*alter-max* ?a)))
   (modify ?e (course (norm360 (+ ?crs ?step))) (alter (+ ?a ?step))
@@ -186,14 +266,38 @@
 
 (defrule colreg-close-quarters-slow
   "Close quarters (CPA under cpa-danger, TCPA under tcpa-danger): turning alone cannot clear in
-   time, reduce to slow-factor of the base speed as well."
+   time, reduce to slow-factor of the base speed as well -- if that does not bring her closer
+   (slow-helps, on the avoiding course); not when being overtaken (see colreg-course-blocked-slow)."
   (declare (salience ?*assess*))
-  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs)
-                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (rules $?r))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs) (course ?crs)
+                   (speed ?s&:(> ?s (* ?bs ?*slow-factor*))) (situation ~overtaken) (rules $?r))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
-           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*))))
+           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*)))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (slow-helps ?rg ?tb ?xh ?xs ?crs ?bs))
   =>
   (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-close-quarters-slow))))
+
+(defrule colreg-base-speed-inherit
+  "An encounter that began while another one (or a pending resume) had already slowed her takes
+   the older one's base speed: the speed before any avoidance.  Otherwise each new encounter halved
+   the already halved speed (18 -> 9 -> 4.5 kt) and the resume brought back a slow one."
+  (declare (salience (+ ?*assess* 20)))
+  ?e <- (encounter (own ?o) (state active) (since ?t) (base-speed ?b) (speed ?s))
+  (or (encounter (own ?o) (state active) (since ?t0&:(< ?t0 ?t)) (base-speed ?b0&:(> ?b0 (+ ?b 0.05))))
+      (resume (own ?o) (since ?t0&:(< ?t0 ?t)) (speed ?b0&:(> ?b0 (+ ?b 0.05)))))
+  =>
+  (modify ?e (base-speed ?b0) (speed (if (< ?s (- ?b 0.05)) then (* ?b0 ?*slow-factor*) else ?b0))))
+
+(defrule colreg-slow-share
+  "One avoiding speed per ship: every avoiding encounter of hers takes the slowest.  With one
+   encounter slowed and another not, the two intents (ranked by CPA) swapped the order between
+   full and half speed every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes)."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (action steer) (state active) (speed ?s) (rules $?r))
+  (encounter (own ?o) (action steer) (state active) (speed ?s0&:(< ?s0 (- ?s 0.05))))
+  =>
+  (modify ?e (speed ?s0) (rules (add-rule ?r colreg-slow-share))))
 
 ;;; ---------------------------------------------------------------- end of an encounter
 (deffunction resume-clears "TRUE if own ship steering ?h at ?s kt (the course she would resume)
@@ -294,21 +398,45 @@
   (assert (course-blocked (own ?o) (other ?c) (course ?crs))))
 
 ;;; ---------------------------------------------------------------- intents
+(deffunction blocked-speed "Speed of a ship whose avoiding course is blocked by shoal water:
+  slow-factor of the base speed; when overtaking, no faster than the other less not-acting-speed,
+  so that she drops back astern instead of closing on her slowly for half an hour (lake seed 42:
+  the cruiser at 9 kt behind the oiler at 6 kt in the west bay, collision)."
+  (?sit ?bs ?xs)
+  (if (eq ?sit overtaking)
+      then (max 0.0 (min (* ?bs ?*slow-factor*) (- ?xs ?*not-acting-speed*)))
+      else (* ?bs ?*slow-factor*)))
+
+(defrule colreg-course-blocked-slow
+  "The avoiding course would put her aground: take way off instead (blocked-speed),
+   remembered in the encounter so that the speed does not flip back each time the flag drops (lake
+   seed 26: 12 <-> 6 kt) -- unless slowing on her present heading brings the other closer.  Not
+   when being overtaken: the overtaken vessel slowing only keeps the overtaking vessel alongside
+   longer (seed 42); she keeps her speed (Rule 17 a i) and turns if she can."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (base-speed ?bs) (speed ?s)
+                   (situation ?sit&~overtaken) (rules $?r))
+  (course-blocked (own ?o) (other ?c))
+  (ship (id ?o) (heading ?h))
+  (contact (own ?o) (other ?c) (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (> ?s (+ (blocked-speed ?sit ?bs ?xs) 0.05)))
+  (test (or (eq ?sit overtaking) (slow-helps ?rg ?tb ?xh ?xs ?h ?bs)))
+  =>
+  (modify ?e (speed (blocked-speed ?sit ?bs ?xs)) (rules (add-rule ?r colreg-course-blocked-slow))))
+
 (defrule colreg-avoid-slow-instead
-  "The avoiding course would put her aground: keep the heading and take way off instead (slow-factor
-   of the base speed); the shore rules keep her off the shore."
+  "The avoiding course would put her aground: keep the heading at the encounter's speed (slowed by
+   colreg-course-blocked-slow where that helps); the shore rules keep her off the shore."
   (declare (salience ?*collision*))
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (situation ?sit)
-                      (course ?crs) (base-speed ?bs) (intent ?in) (rules $?r))
+                      (course ?crs) (speed ?spd) (base-speed ?bs) (intent ?in) (rules $?r))
            (course-blocked (own ?o) (other ?c))
            (contact (own ?o) (other ?c) (range ?rg) (rel-bearing ?rb) (cpa ?cpa) (tcpa ?tc)))
   =>
-  (bind ?spd (* ?*slow-factor* ?bs))
   (assert (intent (own ?o) (level ?*collision*) (rank (threat-rank ?cpa ?tc)) (heading -1.0) (speed ?spd)
                   (rules (add-rule ?r colreg-avoid-slow-instead))
                   (why (str-cat (why-encounter ?sit ?c ?rb ?rg ?cpa ?tc ?in ?crs ?spd ?bs "")
-                                "; course " (fmt-deg ?crs) " leads into shoal water, slow to "
-                                (fmt-kt ?spd) " kt instead")))))
+                                "; course " (fmt-deg ?crs) " leads into shoal water, keep heading")))))
 
 (defrule colreg-avoid-steer
   "Steer the avoiding course and speed; among several threats the smallest CPA ranks first, then
