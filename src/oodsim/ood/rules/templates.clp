@@ -234,23 +234,35 @@
   (if (< ?r 0.0) then (bind ?r (+ ?r 360.0)))
   (if (>= ?r 360.0) then 0.0 else ?r))
 
-(deffunction norm180 "Degrees to [-180, 180): signed, + = clockwise/starboard."
+;;; The four below are norm360's arithmetic written out: they run in rule patterns, every time a
+;;; ship or contact fact changes, and a deffunction call costs more than the arithmetic.
+
+(deffunction norm180 "Degrees to [-180, 180): signed, + = clockwise/starboard (norm360 (+ ?a 180)) - 180."
   (?a)
-  (- (norm360 (+ ?a 180.0)) 180.0))
+  (bind ?r (mod (+ ?a 180.0) 360.0))
+  (if (< ?r 0.0) then (bind ?r (+ ?r 360.0)))
+  (if (>= ?r 360.0) then -180.0 else (- ?r 180.0)))
 
-(deffunction angle-diff "Short-way turn from ?from to ?to, deg signed."
+(deffunction angle-diff "Short-way turn from ?from to ?to, deg signed: (norm180 (- ?to ?from))."
   (?to ?from)
-  (norm180 (- ?to ?from)))
+  (bind ?r (mod (+ (- ?to ?from) 180.0) 360.0))
+  (if (< ?r 0.0) then (bind ?r (+ ?r 360.0)))
+  (if (>= ?r 360.0) then -180.0 else (- ?r 180.0)))
 
-(deffunction in-sector "TRUE if ?a lies clockwise from ?from to ?to (deg)."
+(deffunction in-sector "TRUE if ?a lies clockwise from ?from to ?to (deg; each as norm360 makes it)."
   (?a ?from ?to)
-  (bind ?a (norm360 ?a)) (bind ?from (norm360 ?from)) (bind ?to (norm360 ?to))
+  (bind ?a (mod ?a 360.0)) (if (< ?a 0.0) then (bind ?a (+ ?a 360.0))) (if (>= ?a 360.0) then (bind ?a 0.0))
+  (bind ?from (mod ?from 360.0)) (if (< ?from 0.0) then (bind ?from (+ ?from 360.0)))
+  (if (>= ?from 360.0) then (bind ?from 0.0))
+  (bind ?to (mod ?to 360.0)) (if (< ?to 0.0) then (bind ?to (+ ?to 360.0))) (if (>= ?to 360.0) then (bind ?to 0.0))
   (if (<= ?from ?to) then (and (>= ?a ?from) (<= ?a ?to))
    else (or (>= ?a ?from) (<= ?a ?to))))
 
-(deffunction near-ahead "TRUE if relative bearing ?rel is within +-?half of the bow."
+(deffunction near-ahead "TRUE if relative bearing ?rel is within +-?half of the bow: (abs (norm180 ?rel))."
   (?rel ?half)
-  (<= (abs (norm180 ?rel)) ?half))
+  (bind ?r (mod (+ ?rel 180.0) 360.0))
+  (if (< ?r 0.0) then (bind ?r (+ ?r 360.0)))
+  (<= (abs (if (>= ?r 360.0) then -180.0 else (- ?r 180.0))) ?half))
 
 (deffunction turn-dir "+1 turning to starboard, -1 to port, 0 steady."
   (?heading ?ordered)
