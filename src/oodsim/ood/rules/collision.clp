@@ -62,13 +62,15 @@
   (?rb ?ta)
   (and (< ?rb ?*stern-sector*) (< ?ta ?*stern-sector*) (> ?ta ?rb)))
 
+;;; The sector tests of the classifying rules are test CEs after the contact pattern, not slot
+;;; constraints: so they run for contacts at risk only, not on every contact update.
+
 (defrule colreg-meeting-detect
   "Head-on (Rule 14): each ship sees the other within meet-sector of her bow; both alter to starboard."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c)
-           (rel-bearing ?rb&:(near-ahead ?rb ?*meet-sector*))
-           (target-angle ?ta&:(near-ahead ?ta ?*meet-sector*)))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb) (target-angle ?ta))
+  (test (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
@@ -83,8 +85,8 @@
    and pass on her starboard side, whatever the bearing."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c)
-           (target-angle ?ta&:(in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*))))
+  (contact (own ?o) (other ?c) (target-angle ?ta))
+  (test (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
@@ -98,9 +100,9 @@
   "Being overtaken (Rules 13, 17): the other is in own stern sector and closing; stand on."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
-  (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs)
-           (rel-bearing ?rb&:(in-sector ?rb ?*stern-sector* (- 360.0 ?*stern-sector*)))
-           (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
+  (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (rel-bearing ?rb) (target-angle ?ta))
+  (test (and (in-sector ?rb ?*stern-sector* (- 360.0 ?*stern-sector*))
+             (not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
@@ -115,8 +117,8 @@
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
   (contact (own ?o) (other ?c) (true-bearing ?tb) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
-           (rel-bearing ?rb&:(in-sector ?rb 0.0 ?*stern-sector*))
-           (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
+           (rel-bearing ?rb) (target-angle ?ta))
+  (test (and (in-sector ?rb 0.0 ?*stern-sector*) (not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (< ?rb ?*stern-sector*))
   (test (not (both-starboard-other-gives-way ?rb ?ta)))
@@ -136,8 +138,9 @@
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
   (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
-           (rel-bearing ?rb&:(in-sector ?rb (- 360.0 ?*stern-sector*) 360.0))
-           (target-angle ?ta&:(not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
+           (rel-bearing ?rb) (target-angle ?ta))
+  (test (and (in-sector ?rb (- 360.0 ?*stern-sector*) 360.0)
+             (not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (> ?rb (- 360.0 ?*stern-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))

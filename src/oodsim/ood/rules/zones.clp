@@ -34,7 +34,8 @@
   (declare (salience ?*assess*))
   (logical (shore-near (own ?o))
            (zone (own ?o) (name ?z&IV|V) (beacon-d-true-bearing ?bd))
-           (ship (id ?o) (heading ?h&:(in-sector ?h ?*beacon-d-from* ?*beacon-d-to*))))
+           (ship (id ?o) (heading ?h))
+           (test (in-sector ?h ?*beacon-d-from* ?*beacon-d-to*)))  ; (a test CE: run after the joins)
   =>
   (assert (proposal (own ?o) (heading (norm360 ?bd)) (turn (angle-diff ?bd ?h)) (trusted yes)
                     (rule zone-channel-propose-beacon-d)
@@ -45,7 +46,8 @@
   (declare (salience ?*assess*))
   (logical (shore-near (own ?o))
            (zone (own ?o) (name ?z&IV|V) (beacon-f-true-bearing ?bf))
-           (ship (id ?o) (heading ?h&:(not (in-sector ?h ?*beacon-d-from* ?*beacon-d-to*)))))
+           (ship (id ?o) (heading ?h))
+           (test (not (in-sector ?h ?*beacon-d-from* ?*beacon-d-to*))))
   =>
   (assert (proposal (own ?o) (heading (norm360 ?bf)) (turn (angle-diff ?bf ?h)) (trusted yes)
                     (rule zone-channel-propose-beacon-f)
