@@ -259,13 +259,8 @@ COLLISION_SCENARIOS = ["lake-standon-port-turn"]
 
 
 @pytest.mark.parametrize("scenario", COLLISION_SCENARIOS)
-def test_collision_scenarios_found_by_eval_no_longer_collide(oodsim_cmd, tmp_path, scenario):
-    import json
-    import subprocess
-    res = subprocess.run([*oodsim_cmd, "run", scenario, "--out", str(tmp_path), "--quiet"],
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, res.stderr
-    s = json.loads(res.stdout.strip().splitlines()[-1])
+def test_collision_scenarios_found_by_eval_no_longer_collide(run_summary, scenario):
+    s = run_summary(scenario)
     assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
 
 

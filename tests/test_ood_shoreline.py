@@ -283,11 +283,6 @@ def test_a_near_point_dead_ahead_or_beyond_the_limit_leaves_the_side_to_the_rays
 # NW corner at t = 214 s), lake-colreg-shoal (COLREG kept the helm, heading for the NE shore, until
 # the shore was half the limit ahead: aground at t = 504 s).
 @pytest.mark.parametrize("scenario", ["lake-island-tip", "lake-island-corner", "lake-colreg-shoal"])
-def test_grounding_scenarios_found_by_eval_no_longer_ground(oodsim_cmd, tmp_path, scenario):
-    import json
-    import subprocess
-    res = subprocess.run([*oodsim_cmd, "run", scenario, "--out", str(tmp_path), "--quiet"],
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, res.stderr
-    s = json.loads(res.stdout.strip().splitlines()[-1])
+def test_grounding_scenarios_found_by_eval_no_longer_ground(run_summary, scenario):
+    s = run_summary(scenario)
     assert s["complete"] and s["groundings"] == 0 and s["sim_seconds"] == 600.0
