@@ -103,6 +103,12 @@ def pack(pieces, dtype) -> tuple[np.ndarray, np.ndarray]:
     return (np.concatenate(arrs) if arrs else np.empty(0, dtype)), lay
 
 
+def _piece_view(flat, lay, k, cols=None):
+    """Piece k of a packed array as a view (rows of `cols` if given): piece1/piece2 in Python."""
+    a = flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]]
+    return a if cols is None else a.reshape(-1, cols)
+
+
 @kernel
 def piece1(flat, lay, k):
     """Piece k of a packed array, 1-D."""
@@ -148,8 +154,8 @@ class FusedCycle:
         chart = sim.scenario.chart
         f = sim.fleet
         n = len(f)
-        _, angles = _ray_angles(RAYS_REL_DEG)
-        ray_cols = ray_columns(_ray_angles(RAYS_REL_DEG)[0])
+        rays, angles = _ray_angles(RAYS_REL_DEG)
+        ray_cols = ray_columns(rays)
         self.chart = chart is not None
         if self.chart:
             g = chart.edge_grid()
@@ -182,8 +188,7 @@ class FusedCycle:
                                   np.zeros(4)], np.float64)
         self.oi, self.loi = pack([np.zeros((2, max(pairs, 1))), np.full(n, -1), np.zeros((pairs // 2, 2))], np.int64)
         self.ob, self.lob = pack([np.zeros(n), np.zeros(n)], np.bool_)
-        v = lambda flat, lay, k, cols=None: (flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]] if cols is None else  # noqa
-                                             flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]].reshape(-1, cols))
+        v = _piece_view
         self.out = CycleBuffers(v(self.of, self.lof, 0, len(SHIP.num_slots)), v(self.ob, self.lob, 0),
                                 v(self.oi, self.loi, 0, max(pairs, 1)), v(self.of, self.lof, 1, len(CONTACT.num_slots)),
                                 v(self.of, self.lof, 2, len(SHORE.num_slots)), v(self.oi, self.loi, 1),
