@@ -46,15 +46,17 @@ class ContactTable:
         return self.select(self.own == i)
 
 
-def contacts(x, y, heading, speed_kts, max_range_yd=DEFAULT_MAX_RANGE_YD) -> ContactTable:
-    """Contacts between N ships (arrays of x, y yd, heading deg true, speed kt)."""
+def contacts(x, y, heading, speed_kts, max_range_yd=DEFAULT_MAX_RANGE_YD, pairs=None) -> ContactTable:
+    """Contacts between N ships (arrays of x, y yd, heading deg true, speed kt).  Above
+    geometry.DENSE_SHIPS ships `pairs` may give geometry.pairs_within(x, y, max_range_yd), if the
+    caller has it already."""
     x, y, heading, speed_kts = geometry.ship_arrays(x, y, heading, speed_kts)
     r = float(max_range_yd)
     if len(x) <= geometry.DENSE_SHIPS:
         ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r, geometry.NO_PAIRS, True)
     else:
         ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r,
-                                          geometry.pairs_within(x, y, r), False)
+                                          geometry.pairs_within(x, y, r) if pairs is None else pairs, False)
     return ContactTable(ids[0], ids[1], *f)  # positional: the kernel's rows are in field order (checked below)
 
 

@@ -27,16 +27,19 @@ def hull_outline(x, y, heading, length, beam, shape="pointed"):
     return geometry.outlines(x, y, heading, length, beam, pointed, BOW_FRACTION)
 
 
-def hull_overlaps(x, y, heading, length, beam, shape="pointed"):
+def hull_overlaps(x, y, heading, length, beam, shape="pointed", candidates=None, candidates_range=0.0):
     """(P, 2) pairs i < j whose hull outlines overlap, sorted: circumscribed-circle broad phase (all pairs
-    up to geometry.DENSE_HULLS ships, a cKDTree above), separating-axis narrow phase (geometry.hull_pairs_kernel)."""
+    up to geometry.DENSE_HULLS ships, a cKDTree above), separating-axis narrow phase (geometry.hull_pairs_kernel).
+    `candidates`, every pair i < j within `candidates_range` (e.g. the contact search's), replace the
+    cKDTree when that range covers two hull radii."""
     pointed = _pointed(shape)
     x, y, heading, length, beam = geometry.ship_arrays(x, y, heading, length, beam)
     if len(x) <= geometry.DENSE_HULLS:
         return geometry.hull_pairs_kernel(x, y, heading, length, beam, pointed, BOW_FRACTION, geometry.NO_PAIRS, True)
     reach = 2 * float(np.hypot(length / 2, beam / 2).max(initial=0.0))
-    pairs = geometry.hull_pairs_kernel(x, y, heading, length, beam, pointed, BOW_FRACTION,
-                                       geometry.pairs_within(x, y, reach), False)
+    if candidates is None or not candidates_range >= reach:
+        candidates = geometry.pairs_within(x, y, reach)
+    pairs = geometry.hull_pairs_kernel(x, y, heading, length, beam, pointed, BOW_FRACTION, candidates, False)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 

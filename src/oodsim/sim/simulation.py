@@ -23,7 +23,7 @@ from ..sensing.zones import zone_info
 from ..shipclass import load_class
 from ..world.scenario import SURFACE_CLASSES, Scenario, check_command
 from ..sensing.box import box_cells
-from ..sensing.geometry import DENSE_SHIPS
+from ..sensing.geometry import DENSE_SHIPS, pairs_within
 from .air_ops import AirOps
 from .cycle import FusedCycle
 from .fleet import Fleet
@@ -96,6 +96,7 @@ class Simulation:
         self._fused_k = -1  # step of the last fused cycle
         self._fused_incidents = None  # (hull pairs, aground) of that cycle
         self._picture = None  # (step k, surface_picture() result) cache
+        self._step_pairs = (-1, None, 0.0)  # (step k, ship pairs within the sensor range, that range)
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
         self._pending: list[dict] = []  # user commands waiting for the next decision cycle
         self._scripted = sorted(scenario.commands, key=lambda c: c.t)
@@ -163,7 +164,10 @@ class Simulation:
     def sense(self):
         f, s = self.fleet, self.fleet.state
         pic, n_remote = self.surface_picture()
-        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], self.opt.sensor_range_yd)
+        r = self.opt.sensor_range_yd
+        pairs = pairs_within(pic["x"], pic["y"], r) if len(pic["ids"]) > DENSE_SHIPS else None
+        self._step_pairs = (self.k, pairs, r)  # (the hull check of this step uses them too)
+        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], r, pairs)
         if n_remote:
             con = con.select(con.own < len(f))  # remote ships decide for themselves
         heading = s.heading
@@ -287,7 +291,9 @@ class Simulation:
         pic, _ = self.surface_picture()
         x, y = pic["x"], pic["y"]
         if pairs is None:
-            pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"])
+            k, candidates, r = self._step_pairs
+            pairs = hull_overlaps(x, y, pic["heading"], pic["length"], pic["beam"],
+                                  candidates=candidates if k == self.k else None, candidates_range=r)
         now = {(pic["ids"][i], pic["ids"][j]): (i, j) for i, j in pairs}
         for a, b in sorted(now.keys() - self._touching):
             i, j = now[a, b]
