@@ -41,9 +41,7 @@ def test_fused_frames_are_the_general_frames_cycle_by_cycle(name):
 
 
 def run(scenario, fused: bool, seconds: float):
-    sim = Simulation(scenario, SimOptions())
-    if not fused:
-        sim._fused = None
+    sim = Simulation(scenario, SimOptions(fused_cycle=fused))
     events = []
 
     class Log:

@@ -179,9 +179,8 @@ def _run_scenario(args, scenario) -> int:
     opt = SimOptions(decision_hz=args.decision_hz)
     if args.physics_hz is not None:
         opt.physics_hz = args.physics_hz
+    opt.fused_cycle = not args.general
     sim = Simulation(scenario, opt)
-    if args.general:
-        sim._fused = None
     wall, acc = _timed_run(sim, args, scenario.name)
     n = len(sim.fleet)
     result = {

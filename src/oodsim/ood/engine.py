@@ -20,8 +20,7 @@ import numpy as np
 
 from ..errors import UserError
 from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
-                    changed_cells4,
-                    contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
+                    changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
 from .params import clips_global, merge_params, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
@@ -306,8 +305,8 @@ class _FactTable:
         return frame.num, self.last, self.tol, self.ang
 
     def quiet(self, frame: Frame | None) -> bool:
-        """No symbol of the frame changed (or no facts at all); the numbers are checked apart."""
-        return frame is None or frame.sym is self.last_sym or frame.sym == self.last_sym or not self.facts
+        """No symbol of the frame changed (None: no facts); the numbers are checked apart."""
+        return frame is None or frame.sym is self.last_sym or frame.sym == self.last_sym
 
     def apply(self, frame: Frame, cells: np.ndarray) -> int:
         """Write the changed cells (row * columns + column, from `changed_cells`) and changed symbols

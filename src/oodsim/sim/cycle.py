@@ -23,6 +23,7 @@ from ..sensing.hulls import BOW_FRACTION
 from ..sensing.shore import BEAM_CUTOFF_DEG, DR_LENGTH_YD, LOOKAHEAD_YD, RAYS_REL_DEG, _ray_angles
 from .situation import _contact_rows, _ship_rows, _shore_rows, _zone_rows, ray_columns
 
+_NS, _NC, _NSH, _NZ = (len(L.num_slots) for L in (SHIP, CONTACT, SHORE, ZONE))  # row widths
 _EMPTY_F = np.empty(0)
 _EMPTY_I = np.empty(0, np.int64)
 _EMPTY_E = np.empty((0, 4))
@@ -134,8 +135,8 @@ def packed_cycle(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_
     """cycle_kernel with its static arguments and buffers cut out of packed arrays."""
     sc, ic = piece1(sf, lf, 11), piece1(si, li, 5)
     n = x.shape[0]
-    out = CycleBuffers(piece2(of, lof, 0, 13), piece1(ob, lob, 0), piece2(oi, loi, 0, max(n * (n - 1), 1)),
-                       piece2(of, lof, 1, 9), piece2(of, lof, 2, 10), piece1(oi, loi, 1), piece2(of, lof, 3, 3),
+    out = CycleBuffers(piece2(of, lof, 0, _NS), piece1(ob, lob, 0), piece2(oi, loi, 0, max(n * (n - 1), 1)),
+                       piece2(of, lof, 1, _NC), piece2(of, lof, 2, _NSH), piece1(oi, loi, 1), piece2(of, lof, 3, _NZ),
                        piece2(oi, loi, 2, 2), piece1(ob, lob, 1), piece1(of, lof, 4))
     cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, piece1(sf, lf, 7), piece1(sf, lf, 8),
                  piece1(sf, lf, 9), piece1(sf, lf, 10), goal_x, goal_y, sc[0], sc[1], ic[0] != 0, piece1(sf, lf, 2),
@@ -173,7 +174,7 @@ class FusedCycle:
         else:
             zgrid, zindex, zedges, zgroup, zn, centers, beacons, bd, bf = (
                 _EMPTY_F, _EMPTY_I, _EMPTY_E, _EMPTY_I, 0, _EMPTY_C, _EMPTY_B, -1, -1)
-        assert len(SHORE.num_slots) == 4 + len(ray_cols)
+        assert _NSH == 4 + len(ray_cols)
         self._ships = self._contacts = self._shore = self._zones = None  # last cycle's frames
         self._goals = self._pairs = self._zi = None
         scalars = [units.KNOT_IN_YDS, float(sim.opt.sensor_range_yd), LOOKAHEAD_YD, DR_LENGTH_YD, BEAM_CUTOFF_DEG,
@@ -183,16 +184,16 @@ class FusedCycle:
         self.si, self.li = pack([index, vseg, ray_cols, zindex, zgroup,
                                  [int(self.chart), int(self.zones), zn, bd, bf]], np.int64)
         pairs = n * (n - 1)
-        self.of, self.lof = pack([np.zeros((n, len(SHIP.num_slots))), np.zeros((pairs, len(CONTACT.num_slots))),
-                                  np.zeros((n, len(SHORE.num_slots))), np.zeros((n, len(ZONE.num_slots))),
+        self.of, self.lof = pack([np.zeros((n, _NS)), np.zeros((pairs, _NC)),
+                                  np.zeros((n, _NSH)), np.zeros((n, _NZ)),
                                   np.zeros(4)], np.float64)
         self.oi, self.loi = pack([np.zeros((2, max(pairs, 1))), np.full(n, -1), np.zeros((pairs // 2, 2))], np.int64)
         self.ob, self.lob = pack([np.zeros(n), np.zeros(n)], np.bool_)
         v = _piece_view
-        self.out = CycleBuffers(v(self.of, self.lof, 0, len(SHIP.num_slots)), v(self.ob, self.lob, 0),
-                                v(self.oi, self.loi, 0, max(pairs, 1)), v(self.of, self.lof, 1, len(CONTACT.num_slots)),
-                                v(self.of, self.lof, 2, len(SHORE.num_slots)), v(self.oi, self.loi, 1),
-                                v(self.of, self.lof, 3, len(ZONE.num_slots)), v(self.oi, self.loi, 2, 2),
+        self.out = CycleBuffers(v(self.of, self.lof, 0, _NS), v(self.ob, self.lob, 0),
+                                v(self.oi, self.loi, 0, max(pairs, 1)), v(self.of, self.lof, 1, _NC),
+                                v(self.of, self.lof, 2, _NSH), v(self.oi, self.loi, 1),
+                                v(self.of, self.lof, 3, _NZ), v(self.oi, self.loi, 2, 2),
                                 v(self.ob, self.lob, 1), v(self.of, self.lof, 4))
 
     def run(self) -> CycleBuffers:

@@ -53,6 +53,7 @@ class SimOptions:
     rule_files: tuple = ()
     builtin_rules: bool = True
     sensor_range_yd: float = SENSOR_RANGE_YD
+    fused_cycle: bool = True  # small fleets of our own: one kernel call a cycle (sim/cycle.py)
     params: dict = field(default_factory=dict)
 
 
@@ -89,12 +90,12 @@ class Simulation:
         self._any_aground = False
         self._ood_bytes, self._ood_any = None, False
         self._last_contacts = None  # the general path's contact table of the last cycle
-        self._fused = FusedCycle(self) if 0 < len(self.fleet) <= DENSE_SHIPS else None
+        self._fused = FusedCycle(self) if self.opt.fused_cycle and 0 < len(self.fleet) <= DENSE_SHIPS else None
         if self._fused is not None:
             self._fused.run()  # load its compiled code now (it only reads the state), not in the first cycle
         load_physics_kernels()
         self._fused_k = -1  # step of the last fused cycle
-        self._fused_incidents = None  # (hull pairs, aground) of that cycle
+        self._fused_incidents = None  # (hull pairs, aground, any aground) of that cycle
         self._picture = None  # (step k, surface_picture() result) cache
         self._step_pairs = (-1, None, 0.0)  # (step k, ship pairs within the sensor range, that range)
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
@@ -237,7 +238,7 @@ class Simulation:
             self._last_contacts = con
             self._track_separation(con)
             commands = self._due_commands()
-            if not self.fleet.ood.any() and not len(self.air) and not commands:
+            if not self._any_ood() and not len(self.air) and not commands:
                 return
             pic, n_remote = self.surface_picture()
             frames = self.inputs.frames(con, shore, zones, pic if n_remote else None)
