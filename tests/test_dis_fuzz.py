@@ -80,10 +80,10 @@ def mutants(rng, base, n):
 
 
 def test_receiver_survives_100k_hostile_datagrams():
-    """Every datagram is either applied or counted under a drop reason; tracks stay finite; < 30 s."""
+    """Every datagram is either applied or counted under a drop reason; tracks stay finite.  (Its speed
+    is bench/bench_dis.py's business, not a test's.)"""
     rng = np.random.default_rng(20261215)
     base = corpus()
-    start = time.monotonic()
     with Receiver(FRAME, port=free_port(), site=1, application=1) as rx:
         for k, data in enumerate(mutants(rng, base, N_FUZZ)):
             rx.feed(data, k * 1e-3)
@@ -96,7 +96,6 @@ def test_receiver_survives_100k_hostile_datagrams():
     assert counts["entity_state"] > 10_000 and counts["fire"] > 100 and counts["detonation"] > 100
     for arr in (snap.x, snap.y, snap.z, snap.heading, snap.speed, snap.climb):
         assert np.all(np.isfinite(arr))
-    assert time.monotonic() - start < 30.0
 
 
 def test_hostile_datagrams_through_the_socket():

@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .. import geo, units
-from . import codec, deadreckon, enums, net, timestamp
+from . import codec, enums, kernels, net, timestamp
 from .enums import DRM_RVW, DRM_FVW
 from .pdus import NO_ENTITY, Detonation, EntityId, EntityState, Fire, Munition
 
@@ -40,6 +40,7 @@ class Publisher:
                  sock: socket.socket | None = None,
                  resolve_remote: Callable[[str], EntityId | None] | None = None, bundle_bytes: int = 0):
         self.frame = frame
+        self._c_local = np.ascontiguousarray(frame.dcm(0.0))  # heading 0's DCM: the local NED axes in ECEF, transposed
         self.exercise, self.site = int(exercise), int(site)
         self.application = int(application) if application is not None else net.default_application()
         self.heartbeat_s = float(heartbeat_s)
@@ -194,39 +195,18 @@ class Publisher:
             np.broadcast_to(np.asarray(v, dtype=float), shape) for v in (x, y, z, heading, speed, climb, pitch, roll))
         course = heading if course is None else np.broadcast_to(np.asarray(course, dtype=float), shape)
 
-        p = self.frame.to_ecef(x, y, z)
-        hs = units.kts_to_ms(speed)
-        crs = np.radians(course)
-        v = self.frame.velocity_to_ecef(hs * np.sin(crs), hs * np.cos(crs), units.kts_to_ms(climb))
-        c = self.frame.dcm(heading, pitch, roll)
-
-        # rates from the previous step (finite differences) feed the DR parameters
-        dt_prev = t - self._prev_t[slots]
-        ok = np.isfinite(dt_prev) & (dt_prev > 0)
-        if ok.all():  # the usual step: every entity was in the previous one
-            w = deadreckon.angular_velocity(self._prev_c[slots], c, dt_prev)
-            a = (v - self._prev_v[slots]) / dt_prev[:, None]
-        else:
-            w, a = np.zeros((n, 3)), np.zeros((n, 3))
-            if ok.any():
-                w[ok] = deadreckon.angular_velocity(self._prev_c[slots[ok]], c[ok], dt_prev[ok])
-                a[ok] = (v[ok] - self._prev_v[slots[ok]]) / dt_prev[ok, None]
-        self._prev_t[slots], self._prev_c[slots], self._prev_v[slots] = t, c, v
-        self._true_p[slots], self._true_v[slots] = p, v
-
-        # what a receiver holds now, dead-reckoned from our last PDU
-        dts = t - self._sent_t[slots]
-        never = ~np.isfinite(dts)
-        dts_f = np.where(never, 0.0, dts)
-        drm_sent = self._sent_drm[slots].astype(int)
-        p_dr = deadreckon.position(drm_sent, self._sent_p[slots], self._sent_v[slots], self._sent_a[slots], dts_f)
-        c_dr = deadreckon.orientation(drm_sent, self._sent_c[slots], self._sent_w[slots], dts_f)
-        pos_err = np.linalg.norm(p - p_dr, axis=-1)
-        ori_err = deadreckon.angle_between(c, c_dr)
-        need = never | (dts >= self.heartbeat_s - 1e-9) | (pos_err > self.pos_thr) | (ori_err > self.ori_thr)
-        due = np.flatnonzero(need)
-        if not len(due):
+        p, v, c, w, a = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
+                         np.empty((n, 3)))
+        need = np.empty(n, dtype=np.bool_)
+        # true state, rates from the previous step (finite differences, for the DR parameters), and
+        # whether a receiver's dead reckoning from our last PDU is off (one compiled loop, kernels.py)
+        if not kernels.publish_check(
+                float(t), slots, x, y, z, heading, speed, course, climb, pitch, roll, self.frame.origin_ecef,
+                self.frame.r_enu, self._c_local, self._prev_t, self._prev_c, self._prev_v, self._true_p,
+                self._true_v, self._sent_t, self._sent_drm, self._sent_p, self._sent_v, self._sent_a,
+                self._sent_c, self._sent_w, self.heartbeat_s, self.pos_thr, self.ori_thr, p, v, c, w, a, need):
             return 0
+        due = np.flatnonzero(need)
 
         # the due entities only: their values as float32 on the wire, then one PDU each
         sl, drm = slots[due], drm_of[due]

@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import math
 import socket
+import struct
 from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import geo, units
-from . import codec, deadreckon, enums, net
+from .. import geo
+from . import codec, enums, kernels, net
 from .pdus import Detonation, EntityId, EntityState, Fire
 
 TIMEOUT_S = 12.0
@@ -32,6 +33,7 @@ DROP_REASONS = ("truncated", "malformed", "unknown_type", "oversized")
 # columns of Receiver._num: the received values of one track's latest PDU
 _P0, _V0, _A0, _W, _EUL, _T = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12), slice(12, 15), 15
 _NCOL = 16
+_SITE_APP = struct.Struct(">HH")  # an Entity State PDU's site and application numbers, at byte 12 (7.2.2)
 
 
 def _plausible(pdu: EntityState) -> bool:
@@ -203,7 +205,13 @@ class Receiver:
         except codec.DecodeError as exc:
             counts[exc.reason] += 1
             return
+        own, exercise = self.own, self.exercise
         for header, chunk in chunks:
+            if (own is not None and header.pdu_type == enums.PDU_ENTITY_STATE and header.exercise == exercise
+                    and len(chunk) >= 16 and _SITE_APP.unpack_from(chunk, 12) == own):
+                counts["pdus"] += 1  # our own Entity State (looped back): known by its id, not decoded
+                counts["own"] += 1
+                continue
             try:
                 pdu = codec.decode_pdu(header, chunk)
             except codec.DecodeError as exc:
@@ -297,23 +305,14 @@ class Receiver:
             e = self._num[stale, _EUL]
             self._c0[stale] = geo.euler_to_dcm(e[:, 0], e[:, 1], e[:, 2])
             self._c_stale[stale] = False
-        num = self._num[s]
-        drm = self._drm[s]
-        dt = t - num[:, _T]
-        p0, v0, a0 = num[:, _P0], num[:, _V0], num[:, _A0]
-        p = deadreckon.position(drm, p0, v0, a0, dt)
-        c = deadreckon.orientation(drm, self._c0[s], num[:, _W], dt)
-        accel = np.isin(drm, deadreckon.ACCELERATING)
-        v = np.where(accel[:, None], v0 + a0 * dt[:, None], v0)
-        x, y, z = self.frame.from_ecef(p)
-        # heading/pitch/roll: Z-Y-X angles of C_ned->body = C_ecef->body C_ned->ecef (geo.euler_to_hpr)
-        psi, theta, phi = geo.dcm_to_euler(c @ self._ned)
-        ve, vn, vu = self.frame.velocity_from_ecef(v)
+        out = np.empty((10, len(s)))  # x y z heading pitch roll speed course climb age, kernels.py
+        kernels.dead_reckon_local(float(t), s, self._num, self._drm, self._c0, self.frame.origin_ecef,
+                                  self.frame.r_enu, self._ned, out)
+        x, y, z, heading, pitch, roll, speed, course, climb, age = out
         return RemoteTracks(
             ids=list(view.ids), keys=list(view.keys), markings=list(view.markings), classes=list(view.classes),
-            force=view.force.copy(), x=x, y=y, z=z, heading=units.norm360(np.degrees(psi)), pitch=np.degrees(theta),
-            roll=np.degrees(phi), speed=units.ms_to_kts(np.hypot(ve, vn)), course=units.bearing_to(ve, vn),
-            climb=units.ms_to_kts(vu), age=dt)
+            force=view.force.copy(), x=x, y=y, z=z, heading=heading, pitch=pitch, roll=roll, speed=speed,
+            course=course, climb=climb, age=age)
 
     def entity_id_of(self, our_view_id: str) -> EntityId | None:
         """The DIS entity id behind a remote id/marking (for Fire/Detonation targets)."""
