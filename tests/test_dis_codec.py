@@ -83,6 +83,26 @@ def test_detonation_golden_bytes():
     assert codec.encode(pdu) == want
 
 
+def test_entity_state_encoder_gives_encode_bytes_for_a_stream_of_updates():
+    """The publisher's encoder keeps each entity's opendis PDU and sets only what moves: byte for byte
+    what encode() makes, through moving values, a deactivation and a changed marking."""
+    import dataclasses
+
+    enc = codec.EntityStateEncoder()
+    rng = np.random.default_rng(3)
+    base = [dataclasses.replace(entity_state_pdu(), entity_id=EntityId(7, 4242, n)) for n in (1, 2, 3)]
+    for step in range(40):
+        for pdu in base:
+            moved = dataclasses.replace(
+                pdu, location=tuple(rng.normal(0, 1e6, 3)), velocity=tuple(rng.normal(0, 9, 3)),
+                orientation=tuple(rng.uniform(-3, 3, 3)), acceleration=tuple(rng.normal(0, 1, 3)),
+                angular_velocity=tuple(rng.normal(0, 0.1, 3)), timestamp=int(rng.integers(2 ** 32)),
+                drm=int(rng.choice([enums.DRM_STATIC, enums.DRM_RPW, enums.DRM_RVW])),
+                appearance=enums.APPEARANCE_DEACTIVATED if step == 39 else 0,
+                marking="CG-52" if step < 20 else "CG-53", exercise=3 + step % 2)
+            assert enc.encode(moved) == codec.encode(moved)
+
+
 def test_round_trip_keeps_every_field():
     """decode(encode(p)) == p for all three kinds (values exact in float32 here)."""
     es = entity_state_pdu()

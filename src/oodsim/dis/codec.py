@@ -149,14 +149,52 @@ def _to_opendis(pdu: Pdu):
 
 def encode(pdu: Pdu) -> bytes:
     """One PDU to its wire bytes (big-endian, 6.1.4), with the header's length field set."""
+    return _serialize(_to_opendis(pdu), pdu)
+
+
+def _serialize(p, pdu: Pdu) -> bytes:
     buf = io.BytesIO()
     try:
-        _to_opendis(pdu).serialize(DataOutputStream(buf))
+        p.serialize(DataOutputStream(buf))
     except struct.error as exc:  # a field out of its integer range
         raise ValueError(f"cannot encode {type(pdu).__name__}: {exc}") from None
     data = bytearray(buf.getvalue())
     struct.pack_into(">H", data, 8, len(data))
     return bytes(data)
+
+
+def _set3(o, v) -> None:
+    o.x, o.y, o.z = (float(c) for c in v)
+
+
+class EntityStateEncoder:
+    """:func:`encode` for the Entity State PDUs of a publisher's entities: each entity's opendis PDU is
+    kept between its PDUs and only the fields that move are set again (building the nested opendis
+    records was ~40 % of an encode).  The bytes are those of :func:`encode`."""
+
+    def __init__(self):
+        self._kept: dict[EntityId, tuple[tuple, object]] = {}
+
+    def encode(self, pdu: EntityState) -> bytes:
+        fixed = (pdu.entity_type, pdu.alt_entity_type, pdu.force, pdu.marking, pdu.charset, pdu.capabilities)
+        kept = self._kept.get(pdu.entity_id)
+        if kept is None or kept[0] != fixed:
+            p = _to_opendis(pdu)
+            self._kept[pdu.entity_id] = (fixed, p)
+            return _serialize(p, pdu)
+        p = kept[1]
+        p.exerciseID = int(pdu.exercise)
+        p.timestamp = int(pdu.timestamp) & 0xFFFFFFFF
+        _set3(p.entityLinearVelocity, pdu.velocity)
+        _set3(p.entityLocation, pdu.location)
+        o = p.entityOrientation
+        o.psi, o.theta, o.phi = (float(a) for a in pdu.orientation)
+        p.entityAppearance = int(pdu.appearance) & 0xFFFFFFFF
+        drp = p.deadReckoningParameters
+        drp.deadReckoningAlgorithm = int(pdu.drm)
+        _set3(drp.entityLinearAcceleration, pdu.acceleration)
+        _set3(drp.entityAngularVelocity, pdu.angular_velocity)
+        return _serialize(p, pdu)
 
 
 # ---------------------------------------------------------------- decode
@@ -190,6 +228,9 @@ def _finite(*vals) -> bool:
     return all(math.isfinite(v) for v in vals)
 
 
+_ES_TARGET = dis7.EntityStatePdu()
+
+
 def decode_pdu(header: Header, data: bytes) -> Pdu:
     """One PDU's bytes (as cut by :func:`split`) to our record; DecodeError on anything odd."""
     kind = header.pdu_type
@@ -202,9 +243,11 @@ def decode_pdu(header: Header, data: bytes) -> Pdu:
     nvar = data[19] if kind == enums.PDU_ENTITY_STATE else data[101] if kind == enums.PDU_DETONATION else 0
     if len(data) != enums.PDU_SIZE[kind] + 16 * nvar:  # each Variable Parameter record is 16 bytes (6.2.94)
         raise DecodeError("malformed", f"length {len(data)} disagrees with {nvar} variable parameters")
-    cls = {enums.PDU_ENTITY_STATE: dis7.EntityStatePdu, enums.PDU_FIRE: dis7.FirePdu,
-           enums.PDU_DETONATION: dis7.DetonationPdu}[kind]
-    p = cls()
+    if kind == enums.PDU_ENTITY_STATE:  # one parse target for all (its records are parsed over; ~15 % of a decode)
+        p = _ES_TARGET
+        p.variableParameters = []
+    else:
+        p = dis7.FirePdu() if kind == enums.PDU_FIRE else dis7.DetonationPdu()
     try:
         p.parse(DataInputStream(io.BytesIO(data)))
     except (struct.error, ValueError, IndexError, TypeError) as exc:  # opendis raises these on odd bytes

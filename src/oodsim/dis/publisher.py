@@ -67,6 +67,7 @@ class Publisher:
         self._event_number = 0
         self._last_t = 0.0
         self._step_cache = None  # (ids, classes, per-entity arrays) of the last step
+        self._encoder = codec.EntityStateEncoder()
         self._alloc(16)
         self.stats = {"entity_state": 0, "fire": 0, "detonation": 0, "lost_on_purpose": 0, "send_errors": 0, "bytes": 0}
         self.sent_by_entity: dict[str, int] = {}
@@ -139,8 +140,9 @@ class Publisher:
     def _send_all(self, items) -> None:
         """Send (pdu, our_id) pairs in order; bundled up to ``bundle_bytes`` per datagram if set."""
         bundle, size, limit = [], 0, self.bundle_bytes
+        encode = self._encoder.encode
         for pdu, our_id in items:
-            data = codec.encode(pdu)
+            data = encode(pdu) if type(pdu) is EntityState else codec.encode(pdu)
             if not self._count(pdu, our_id):
                 continue
             if not limit:

@@ -8,6 +8,10 @@
   (and (risk-at (nth$ 1 ?slow) (nth$ 2 ?slow))
        (< (nth$ 1 ?slow) (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?os)))))
 
+(deffunction why-transit-steer "Why of steering for the goal (made only when the intent becomes an
+  order: the rule below re-fires whenever the ship's fact changes)." (?gb ?gr)
+  (format nil "transit: goal bears %s, %s yd → steer %s" (fmt-deg ?gb) (fmt-yd ?gr) (fmt-deg ?gb)))
+
 (defrule transit-goal-steer
   "Far from the goal: steer its true bearing at the ordered speed."
   (declare (salience ?*transit*))
@@ -16,9 +20,7 @@
            (not (arrived (own ?o) (goal-x ?gx) (goal-y ?gy))))
   =>
   (assert (intent (own ?o) (level ?*transit*) (heading (steer-or-keep ?h ?oh ?gb))
-                  (rules transit-goal-steer)
-                  (why (format nil "transit: goal bears %s, %s yd → steer %s"
-                               (fmt-deg ?gb) (fmt-yd ?gr) (fmt-deg ?gb))))))
+                  (rules transit-goal-steer) (why-fn why-transit-steer) (why-args ?gb ?gr))))
 
 (defrule transit-goal-slow-risk-flag
   "Inside goal-slow-range, not yet slowed: at goal-slow-speed on the goal bearing this contact would
