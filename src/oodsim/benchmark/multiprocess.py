@@ -59,11 +59,12 @@ def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, 
     heard = _RemoteCount()
     sim.observers.append(heard)
     ready.wait()  # every worker has built its fleet: start the exercise together
-    start = time.perf_counter()
+    start, cpu0 = time.perf_counter(), time.process_time()
     sim.run(duration, realtime_rate=1.0)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu0
     link.close(sim.t)
     out.put({"worker": k, "ships": len(scenario.entities), "sim_seconds": sim.t, "wall_seconds": wall,
+             "cpu_seconds": round(cpu, 3),  # < wall_seconds: the worker had time to spare (it waits for the clock)
              "decisions": len(scenario.entities) * sim.stats.decision_cycles, "remote_seen": heard.most,
              "collisions": sim.stats.collisions, "peak_rss_mb": round(peak_rss_mb(), 1),
              "dis": link.summary()})
