@@ -151,3 +151,44 @@ def test_observer_runs_the_link_once_per_decision_cycle(every, want):
     assert link.times == [round(t, 6) for t in want]
     with pytest.raises(ValueError):
         DisObserver(link, every=0)
+
+
+def test_publisher_send_check_matches_the_annex_e_reference():
+    """The compiled send-policy loop decides as the numpy Annex E functions do: for 300 entities turning,
+    speeding up and holding course over 30 steps, the PDUs due are those whose dead-reckoned position
+    (from what was last sent) is off by over 1 m or orientation by over 3 deg, or whose heartbeat is due."""
+    rng = np.random.default_rng(11)
+    n = 300
+    pub = Publisher(FRAME, sock=Sink(), site=1, application=5, drm={"AOR": enums.DRM_FVW, "CV": enums.DRM_STATIC})
+    ids = [f"E{i}" for i in range(n)]
+    classes = [("CG", "AOR", "CV", "HELO")[i % 4] for i in range(n)]
+    x, y = rng.uniform(-2e4, 2e4, n), rng.uniform(-2e4, 2e4, n)
+    heading, speed = rng.uniform(0, 360, n), rng.uniform(0, 25, n)
+    rate, accel = rng.choice([0.0, 0.0, 1.5], n), rng.choice([0.0, 0.3], n)  # deg/s, kt/s
+    due_total = 0
+    for k in range(30):
+        t = 0.5 * k
+        slots = np.array([pub.entity_id(i).entity - 1 for i in ids])
+        if k:
+            sent_t = pub._sent_t[slots].copy()
+            drm = pub._sent_drm[slots].astype(int)
+            dt = t - sent_t
+            p_dr = deadreckon.position(drm, pub._sent_p[slots], pub._sent_v[slots], pub._sent_a[slots], dt)
+            c_dr = deadreckon.orientation(drm, pub._sent_c[slots], pub._sent_w[slots], dt)
+            p_true = FRAME.to_ecef(x, y, 0.0)
+            c_true = FRAME.dcm(heading)
+            want = ((dt >= 5.0 - 1e-9) | (np.linalg.norm(p_true - p_dr, axis=-1) > 1.0)
+                    | (deadreckon.angle_between(c_true, c_dr) > np.radians(3.0)))
+        before = pub.stats["entity_state"]
+        sent = pub.step(t, ids, classes, x, y, 0.0, heading, speed)
+        assert pub.stats["entity_state"] - before == sent
+        if k:
+            assert sent == int(want.sum())
+            assert np.array_equal(pub._sent_t[slots] == t, want)
+            due_total += sent
+        else:
+            assert sent == n  # everyone is new
+        crs = np.radians(heading)
+        x, y = x + speed * units.KNOT_IN_YDS * 0.5 * np.sin(crs), y + speed * units.KNOT_IN_YDS * 0.5 * np.cos(crs)
+        heading, speed = (heading + rate * 0.5) % 360.0, speed + accel * 0.5
+    assert 0 < due_total < 29 * n  # some due, not all
