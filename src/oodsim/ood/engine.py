@@ -9,6 +9,7 @@ and returns at most one `Order` per ship.  See docs/rules.md for the fact interf
 from __future__ import annotations
 
 import inspect
+import itertools
 import math
 import re
 from dataclasses import dataclass
@@ -219,6 +220,13 @@ def _problems(text: str, shown: dict[str, str]) -> list[RuleProblem]:
 _NONE = (np.empty((0, 0)), np.empty((0, 0)), np.empty(0), np.empty(0, dtype=bool))  # no rows to compare
 
 
+def _gather(items: list, src: np.ndarray) -> list:
+    """[items[i] if i >= 0 else None for i in src] through an object array (a big fleet's contact list
+    is re-gathered whenever contacts come and go: tens of thousands of rows a cycle)."""
+    pool = np.fromiter(itertools.chain(items, (None,)), dtype=object, count=len(items) + 1)
+    return pool[src].tolist()  # src -1 -> the None at the end
+
+
 class _FactTable:
     """The facts of one deftemplate, one per key, rewritten in place slot by slot (deadband)."""
 
@@ -411,11 +419,10 @@ class _FactTable:
         kept = src >= 0
         last = num.copy()
         last[kept] = self.last[src[kept]]
-        src_l = src.tolist()
-        facts = [self.facts[i] if i >= 0 else None for i in src_l]
-        last_sym = [self.last_sym[i] if i >= 0 else s for i, s in zip(src_l, sym)]
+        facts, last_sym = _gather(self.facts, src), _gather(self.last_sym, src)
         for j in added:
             facts[j] = self._assert(key(j), num[j].tolist(), sym[j])
+            last_sym[j] = sym[j]
         self.facts, self.last, self.last_sym = facts, last, last_sym
 
     def _assert(self, key: tuple, nums: list, syms: tuple):
