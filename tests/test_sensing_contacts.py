@@ -144,3 +144,19 @@ def test_many_ships_use_the_index():
     t = contacts(rng.uniform(0, 1e5, n), rng.uniform(0, 1e5, n), rng.uniform(0, 360, n), rng.uniform(0, 30, n),
                  max_range_yd=2000)
     assert 0 < len(t) < n * (n - 1) / 20 and (t.range_yd <= 2000).all()
+
+
+@pytest.mark.parametrize("n, dense", [(40, True), (2000, False)])
+def test_observers_get_the_rows_of_all_ships_for_themselves_only(n, dense):
+    """observers=k (our own ships first, remote ones after): exactly the rows of the full table whose
+    observing ship is < k -- every other ship is still seen -- in the same order, both search paths."""
+    rng = np.random.default_rng(n)
+    side = 3e4 if dense else 1e5
+    arrays = rng.uniform(0, side, n), rng.uniform(0, side, n), rng.uniform(0, 360, n), rng.uniform(0, 30, n)
+    full = contacts(*arrays, max_range_yd=5000)
+    for k in (0, 1, n // 2, n):
+        part = contacts(*arrays, max_range_yd=5000, observers=k)
+        want = full.select(full.own < k)
+        assert len(part) == len(want) and (k == 0 or (part.other >= k).any() or n == k)
+        for name in ("own", "other", "range_yd", "cpa_yd", "tcpa_s", "rel_bearing", "intercept_range_yd"):
+            assert np.array_equal(getattr(part, name), getattr(want, name)), name

@@ -194,3 +194,16 @@ def dead_reckon_local(t, slots, num, drm_of, c0_of, origin, r_enu, ned, out):
 def _norm360(deg):
     out = deg % 360.0
     return 0.0 if out >= 360.0 else out
+
+
+def load_kernels() -> None:
+    """Load (or, the first time, compile) the kernels now, for the argument types the publisher and
+    receiver pass, rather than in the first step -- a `listen --duration 3` must not spend its
+    seconds compiling."""
+    from numba import types
+
+    f, vec, mat, st = types.float64, types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
+    idx, ints = types.intp[::1], types.int64[::1]
+    publish_check.compile((f, idx, *(vec,) * 9, vec, mat, mat, vec, st, mat, mat, mat, vec, ints,
+                           mat, mat, mat, st, mat, f, f, f, mat, mat, st, mat, mat, types.boolean[::1]))
+    dead_reckon_local.compile((f, idx, mat, ints, st, vec, mat, mat, mat))

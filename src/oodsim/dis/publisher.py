@@ -68,6 +68,7 @@ class Publisher:
         self._last_t = 0.0
         self._step_cache = None  # (ids, classes, per-entity arrays) of the last step
         self._encoder = codec.EntityStateEncoder()
+        kernels.load_kernels()
         self._alloc(16)
         self.stats = {"entity_state": 0, "fire": 0, "detonation": 0, "lost_on_purpose": 0, "send_errors": 0, "bytes": 0}
         self.sent_by_entity: dict[str, int] = {}
@@ -192,10 +193,10 @@ class Publisher:
             self._send_all((self._deactivate(t, gone), gone) for gone in sorted(self._live))
             return 0
         slots, drm_of, types, forces, eids = self._entities(t, ids, classes)
-        shape = (n,)
-        x, y, z, heading, speed, climb, pitch, roll = (
-            np.broadcast_to(np.asarray(v, dtype=float), shape) for v in (x, y, z, heading, speed, climb, pitch, roll))
-        course = heading if course is None else np.broadcast_to(np.asarray(course, dtype=float), shape)
+        cols = np.empty((9, n))  # one float64 layout whatever the caller passed (one compiled kernel)
+        for row, v in zip(cols, (x, y, z, heading, speed, heading if course is None else course, climb, pitch, roll)):
+            row[:] = v
+        x, y, z, heading, speed, course, climb, pitch, roll = cols
 
         p, v, c, w, a = (np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
                          np.empty((n, 3)))

@@ -154,6 +154,7 @@ class Receiver:
         self._view: _View | None = None
         self._classes: dict[enums.EntityType, str] = {}
         self._ned = geo.ned_to_ecef_matrix(frame.lat_deg, frame.lon_deg)  # our NED axes in ECEF
+        kernels.load_kernels()
 
     # ------------------------------------------------------------ slots
     def _grow(self) -> None:

@@ -46,17 +46,20 @@ class ContactTable:
         return self.select(self.own == i)
 
 
-def contacts(x, y, heading, speed_kts, max_range_yd=DEFAULT_MAX_RANGE_YD, pairs=None) -> ContactTable:
+def contacts(x, y, heading, speed_kts, max_range_yd=DEFAULT_MAX_RANGE_YD, pairs=None,
+             observers: int | None = None) -> ContactTable:
     """Contacts between N ships (arrays of x, y yd, heading deg true, speed kt).  Above
     geometry.DENSE_SHIPS ships `pairs` may give geometry.pairs_within(x, y, max_range_yd), if the
-    caller has it already."""
+    caller has it already.  observers: only ships 0 .. observers-1 get rows of their own (the others,
+    e.g. remote ships, are seen but decide elsewhere); default all."""
     x, y, heading, speed_kts = geometry.ship_arrays(x, y, heading, speed_kts)
     r = float(max_range_yd)
+    n_own = len(x) if observers is None else int(observers)
     if len(x) <= geometry.DENSE_SHIPS:
-        ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r, geometry.NO_PAIRS, True)
+        ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r, geometry.NO_PAIRS, True, n_own)
     else:
         ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r,
-                                          geometry.pairs_within(x, y, r) if pairs is None else pairs, False)
+                                          geometry.pairs_within(x, y, r) if pairs is None else pairs, False, n_own)
     return ContactTable(ids[0], ids[1], *f)  # positional: the kernel's rows are in field order (checked below)
 
 

@@ -689,9 +689,10 @@ def zone_kernel(x, y, heading, grid, index, edges, group, n_groups, centers, bea
 
 
 @kernel
-def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense):
-    """Contacts, one row per ordered pair (own, other) with centres within max_range, sorted by own
-    then other.  dense: test every pair; else pairs (P, 2), i < j in any order, are the candidates.
+def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense, n_own):
+    """Contacts, one row per ordered pair (own, other) with centres within max_range and own < n_own
+    (the ships that decide; the others, e.g. remote ships, are contacts only), sorted by own then
+    other.  dense: test every pair; else pairs (P, 2), i < j in any order, are the candidates.
 
     Returns (ids (2, R): own, other; f (10, R): range, true bearing, relative bearing, target angle,
     CPA, TCPA, relative speed (kt), range rate (kt), intercept range of own and of the other).
@@ -714,6 +715,7 @@ def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense):
         for p in range(len(pairs)):
             deg[pairs[p, 0] + 1] += 1
             deg[pairs[p, 1] + 1] += 1
+    deg[n_own + 1:] = 0  # no rows of their own for ships from n_own on
     head = np.cumsum(deg)[:n]
     rows = deg.sum()
     ids = np.empty((2, rows), np.int64)
@@ -721,11 +723,11 @@ def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense):
         for i in range(n):
             for j in range(i + 1, n):
                 if math.hypot(x[j] - x[i], y[j] - y[i]) <= max_range:
-                    _place(i, j, head, ids)
+                    _place(i, j, head, ids, n_own)
     else:
         order = _counting_sort(pairs[:, 1], n, np.arange(len(pairs)))
         for p in _counting_sort(pairs[:, 0], n, order):
-            _place(pairs[p, 0], pairs[p, 1], head, ids)
+            _place(pairs[p, 0], pairs[p, 1], head, ids, n_own)
     hx, hy, v = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         r = heading[i] * RAD
@@ -737,12 +739,16 @@ def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense):
 
 
 @kernel
-def _place(i, j, head, ids):
-    """Rows (i, j) and (j, i) at the write heads of ships i and j."""
-    k, m = head[i], head[j]
-    head[i] += 1
-    head[j] += 1
-    ids[0, k], ids[1, k], ids[0, m], ids[1, m] = i, j, j, i
+def _place(i, j, head, ids, n_own):
+    """Rows (i, j) and (j, i) at the write heads of ships i and j (each only if that ship is < n_own)."""
+    if i < n_own:
+        k = head[i]
+        head[i] += 1
+        ids[0, k], ids[1, k] = i, j
+    if j < n_own:
+        m = head[j]
+        head[j] += 1
+        ids[0, m], ids[1, m] = j, i
 
 
 @kernel

@@ -52,7 +52,8 @@ def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, le
         out.has_goal[i] = np.isfinite(goal_x[i])
     clean(_ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y,
                      out.ship))
-    ids, f = geometry.contacts_kernel(x, y, heading, speed, kts, max_range, geometry.NO_PAIRS, True)
+    ids, f = geometry.contacts_kernel(x, y, heading, speed, kts, max_range, geometry.NO_PAIRS, True,
+                                      x.shape[0])
     m = ids.shape[1]
     out.ids[:, :m] = ids
     clean(_contact_rows(f[0], f[1], f[2], f[3], f[4], f[5], f[8], ids[1], heading, speed, out.con[:m]))

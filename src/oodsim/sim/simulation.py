@@ -168,9 +168,8 @@ class Simulation:
         r = self.opt.sensor_range_yd
         pairs = pairs_within(pic["x"], pic["y"], r) if len(pic["ids"]) > DENSE_SHIPS else None
         self._step_pairs = (self.k, pairs, r)  # (the hull check of this step uses them too)
-        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], r, pairs)
-        if n_remote:
-            con = con.select(con.own < len(f))  # remote ships decide for themselves
+        # rows for our own ships only: remote ships are contacts, they decide for themselves
+        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], r, pairs, observers=len(f))
         heading = s.heading
         chart = self.scenario.chart
         shore = shore_ahead(s.x, s.y, heading, chart) if chart is not None else None
