@@ -166,6 +166,22 @@ def test_crash_stop_reverses_and_backs_astern():
     assert s.y[0] > 0  # but it first carried its headway forward
 
 
+def test_a_stop_order_with_headway_backs_full_astern():
+    # an ordered speed of 0 is a stop: full astern while she has way on.  The lee helmsman's feedback
+    # alone backs in proportion to her speed: the carrier ordered to stop at 7.9 kt still made 3.8 kt
+    # seven minutes later and grounded (lake seed 82)
+    p = fleet(("CV",))
+    s = FleetState.create(p, 0, 0, 0.0, 7.5)
+    s.ordered_speed[:] = 0.0
+    for _ in range(int(60 / 0.2)):
+        step(s, p, 0.2)
+    assert s.n[0] == pytest.approx(-p.astern_rpm[0])  # full astern (the shaft's rate limit took a minute)
+    for _ in range(int(240 / 0.2)):
+        step(s, p, 0.2)
+    assert units.yds_to_kts(s.u[0]) < 0.5  # way off in five minutes (as the IMO stop trial: 544 yd, 242 s)
+    assert s.y[0] < 600.0
+
+
 def test_ship_heels_outward_in_a_turn_by_the_steady_heel_formula():
     p = fleet()
     s = FleetState.create(p, 0, 0, 0.0, 25.0)

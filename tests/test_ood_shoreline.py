@@ -233,12 +233,13 @@ def test_a_shore_turn_toward_open_water_is_kept(eng):
 
 
 # Corners (lake seeds 3, 9, 11 with the island-tip change): the side with the longest ray may not
-# hold her turning circle, which passes the ray at relative bearing b at TD * sin(b).
+# hold her turning path: a run of about half a TD before the circle (advance 0.96 TD), which
+# crosses the 30/60/90-degree rays at 1.1, 1.15 and 1.0 TD (turn-fits).
 def test_the_open_side_is_the_one_her_turning_circle_fits(eng):
     # starboard has the longest ray (030: 3,000 yd) but is shut in at 060/090 (a corner); port
-    # holds an 820-yd circle (rays over 1.2 x TD x sin b): turn to port, the whole 90 degrees
+    # holds an 820-yd TD's path (rays over 1.2 x TD x 1.1/1.15/1.0): turn to port, the whole 90 degrees
     o = eng.decide(0.0, one(heading=0.0, td=AOR_TD),
-                   shore=rays(1500.0, 1200.0, 800.0, 3000.0, 600.0, 500.0, ahead=1000.0, fwd=1000.0))
+                   shore=rays(1500.0, 1200.0, 1100.0, 3000.0, 600.0, 500.0, ahead=1000.0, fwd=1000.0))
     assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side"
     assert o[0].heading == pytest.approx(270.0) and o[0].speed == 15.0  # her speed kept
 
@@ -249,9 +250,9 @@ def test_shore_inside_her_advance_and_no_turn_fits_takes_way_off(eng):
                    shore=rays(700.0, 600.0, 500.0, 500.0, 600.0, 800.0, ahead=400.0, fwd=400.0))
     assert len(o) == 1 and o[0].speed == 0.0 and o[0].heading == pytest.approx(90.0)
     assert "does not fit: stop" in o[0].why
-    # inside her advance but her circle fits to starboard: the whole 90 degrees, no stop
+    # inside her advance but her path fits to starboard: the whole 90 degrees, no stop
     o = OODEngine("lake").decide(0.0, one(heading=0.0, td=AOR_TD),
-                                 shore=rays(300.0, 300.0, 300.0, 700.0, 1000.0, 1200.0, ahead=400.0, fwd=400.0))
+                                 shore=rays(300.0, 300.0, 300.0, 1100.0, 1200.0, 1200.0, ahead=400.0, fwd=400.0))
     assert o[0].heading == pytest.approx(90.0) and o[0].speed == 15.0
 
 
@@ -261,7 +262,7 @@ def test_shore_inside_her_advance_and_no_turn_fits_takes_way_off(eng):
 # face), so the old rules turned her 90 to port, across the corner, and her advance put her on it.
 def test_both_circles_fitting_she_turns_away_from_the_near_point_on_the_bow(eng):
     o = eng.decide(0.0, one(heading=146.8, td=AOR_TD),
-                   shore=rays(BIG, 1048.0, 1118.0, 2981.0, 2009.0, 1259.0, ahead=5557.0, fwd=1000.0,
+                   shore=rays(BIG, 1200.0, 1118.0, 2981.0, 2009.0, 1259.0, ahead=5557.0, fwd=1000.0,
                               fwd_rel=303.0))
     assert len(o) == 1 and o[0].rules == ["shore-flank-near-flag", "shore-near-steer-open-side"]
     assert o[0].heading == pytest.approx(176.8)  # starboard 30: open beyond 2,460 yd
@@ -273,16 +274,47 @@ def test_a_near_point_dead_ahead_or_beyond_the_limit_leaves_the_side_to_the_rays
     # side with the longest ray (port), as before
     for fwd, rel in ((1000.0, 358.0), (1.05 * 2 * AOR_TD, 303.0)):
         o = OODEngine("lake").decide(0.0, one(heading=146.8, td=AOR_TD),
-                                     shore=rays(BIG, 1048.0, 1118.0, 2981.0, 2009.0, 1259.0, ahead=5557.0,
+                                     shore=rays(BIG, 1200.0, 1118.0, 2981.0, 2009.0, 1259.0, ahead=5557.0,
                                                 fwd=fwd, fwd_rel=rel))
         assert o[0].heading == pytest.approx(56.8)
+
+
+CV_TD = 1392.2  # the carrier's tactical diameter as the rules get it (get-no-closer-than 2,784 yd)
+
+
+# The carrier at 7.5 kt heading 272 for the channel mouth south of the island, its SE tip 1,377 yd
+# on her starboard bow (29.5 rel): the rays of lake seed 82 at t = 3,828 s.  The old test (a circle
+# from where she is) called starboard open -- 0.6 TD needed on the 30-degree ray, 1,405 yd there --
+# and she turned onto the tip.  Her real path needs 1.1 x 1.2 TD = 1,838 yd on that ray: neither side
+# holds it, so she turns away from the tip, to port.
+def test_the_carrier_does_not_turn_toward_a_point_her_advance_reaches(eng):
+    o = eng.decide(0.0, one(heading=271.8, td=CV_TD),
+                   shore=rays(1582.0, 1929.0, 2866.0, 1405.0, 1582.0, BIG, ahead=5191.0, fwd=1377.0,
+                              fwd_rel=29.5))
+    assert len(o) == 1 and o[0].rules == ["shore-bow-near-flag", "shore-near-steer-open-side"]
+    assert o[0].heading == pytest.approx(181.8) and "turn 90° to port" in o[0].why
+
+
+def test_an_avoiding_turn_beyond_the_beam_is_blocked_when_her_turn_does_not_fit(eng):
+    # COLREG's avoiding course 136 degrees to starboard of the carrier's heading (lake seed 82 at
+    # t = 4,025 s: 190 -> 326).  The starboard beam ray is clear -- the old test looked at it alone, and
+    # she turned across the south shore -- but the 30-degree ray (1,500 yd) does not hold her path
+    def blocked(tu, s30=1500.0, near=1500.0, fwd=1500.0):
+        r = eng.eval(f"(course-into-shore {tu} 3000.0 4000.0 4000.0 4000.0 {s30} 3000.0 {BIG} "
+                     f"{near} {fwd} {CV_TD} {2 * CV_TD})")
+        return str(r) == "TRUE"
+    assert blocked(136.0)
+    assert not blocked(136.0, s30=2000.0)  # her path fits that side, the nearest shore is forward
+    assert blocked(136.0, s30=2000.0, near=1000.0)  # the nearest shore is abaft the beam, inside the limit
+    assert not blocked(60.0)  # up to the beam the ray toward the course decides, as before (3,000 yd)
 
 
 # Groundings found by `oodsim eval lake`, kept as deterministic scenarios: lake-island-tip (the old
 # rules grounded her on the island's tip at t = 209 s), lake-island-corner (turned to port onto the
 # NW corner at t = 214 s), lake-colreg-shoal (COLREG kept the helm, heading for the NE shore, until
 # the shore was half the limit ahead: aground at t = 504 s).
-@pytest.mark.parametrize("scenario", ["lake-island-tip", "lake-island-corner", "lake-colreg-shoal"])
+@pytest.mark.parametrize("scenario", ["lake-island-tip", "lake-island-corner", "lake-colreg-shoal",
+                                      "lake-cv-channel-mouth"])
 def test_grounding_scenarios_found_by_eval_no_longer_ground(run_summary, scenario):
     s = run_summary(scenario)
     assert s["complete"] and s["groundings"] == 0 and s["sim_seconds"] == 600.0

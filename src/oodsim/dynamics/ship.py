@@ -101,10 +101,20 @@ def _helm(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, helm_z
     return _clip(k1 * err - k2 * r, -rudder_limit, rudder_limit)
 
 
+STOP_HEADWAY_KTS = 0.5  # kt: a stop order backs full astern while she makes more headway than this
+
+
 @njit(cache=True)
 def _lee(ordered_speed_kts, u, rpm_order, u_max, n_max, feedback_gain, astern_rpm):
-    """Shaft rpm ordered: seed feedback + feed-forward n = k (u - u_c) + k0, or an rpm order."""
+    """Shaft rpm ordered: seed feedback + feed-forward n = k (u - u_c) + k0, or an rpm order.
+
+    An ordered speed of 0 with more than STOP_HEADWAY_KTS of headway is a stop: full astern until
+    she has lost it (the feedback alone backs in proportion to her speed, so way came off ever more
+    slowly: a carrier ordered to stop at 7.9 kt still made 3.8 kt seven minutes later and grounded,
+    lake seed 82)."""
     if math.isnan(rpm_order):
+        if ordered_speed_kts <= 0.0 and u > STOP_HEADWAY_KTS * _KNOT_IN_YDS:
+            return -astern_rpm
         u_c = ordered_speed_kts * _KNOT_IN_YDS
         k0 = u_c * n_max / u_max
         k = -feedback_gain * n_max / u_max

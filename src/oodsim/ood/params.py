@@ -38,7 +38,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "stand_on_wait": 60.0,  # s the stand-on vessel gives the give-way vessel to act
     "shore_clear_factor": 1.5,  # a side is open when its ray is clear beyond this * gnct
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
-    "shore_fit_factor": 1.2,  # a turn fits a side when its rays clear this * TD * sin(ray)
+    "shore_fit_factor": 1.2,  # a turn fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0 (her path)
     "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
     "shore_blocked_factor": 0.75,  # x gnct: shore ahead nearer while the avoiding course is blocked: shore outranks COLREG
     "shore_away_min_rel": 5.0,  # deg: a near shore point further off the bow picks the open side (away)

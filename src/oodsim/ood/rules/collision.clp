@@ -390,13 +390,15 @@
 ;;; ---------------------------------------------------------------- shoal water on the avoiding course
 (defrule colreg-course-into-shore-flag
   "Beyond the seed (Rule 8 a, good seamanship): the avoiding course points at shore closer than
-   get-no-closer-than (the ray nearest the turn, or ahead for a small one)."
+   get-no-closer-than (course-into-shore: the ray nearest the turn, or ahead for a small one; beyond
+   the beam also her turn's fit and the nearest shore abaft the beam)."
   (declare (salience ?*assess*))
   (logical (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs))
            (ship (id ?o) (heading ?h) (tactical-diameter ?td))
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
-                  (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90)))
-  (test (< (ray-at (angle-diff ?crs ?h) ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) (gnct ?td)))
+                  (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90)
+                  (fwd-range ?f) (nearest-range ?nr)))
+  (test (course-into-shore (angle-diff ?crs ?h) ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?nr ?f ?td (gnct ?td)))
   =>
   (assert (course-blocked (own ?o) (other ?c) (course ?crs))))
 

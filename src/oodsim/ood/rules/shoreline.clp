@@ -82,13 +82,15 @@
    else (shore-level ?range ?limit ?normal ?below)))
 
 (deffunction shore-colreg-speed "Speed (kt) a shore turn of ?o orders: the lowest of ?speed and the
-  speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one."
-  (?o ?speed)
+  speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one;
+  never faster than her ordered speed ?os: a carrier stopped with the shore 404 yd ahead was sent
+  back to COLREG's 7.5 kt (lake seed 82)."
+  (?o ?speed ?os)
   (bind ?s ?speed)
   (if (any-factp ((?b course-blocked)) (eq ?b:own ?o)) then
     (do-for-all-facts ((?i intent)) (and (eq ?i:own ?o) (= ?i:level ?*collision*) (>= ?i:speed 0.0))
       (if (or (< ?s 0.0) (< ?i:speed ?s)) then (bind ?s ?i:speed))))
-  ?s)
+  (if (and (< ?speed 0.0) (>= ?s ?os)) then -1.0 else ?s))
 
 (deffunction why-shore-blocked "'; avoiding course blocked by the shore, S kt' when speed ?sp (kt)
   comes from a COLREG intent that yielded its heading (shore-colreg-speed), else ''."
@@ -109,27 +111,37 @@
           (if (>= ?stop 0.0) then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a))
            else (why-shore-blocked ?sp))))
 
+;; Beyond the seed: a channel beacon may lie abaft her beam -- the oiler coming down the west shore
+;; into the channel's west end passed close by beacon F and was told to steer at it, 141 degrees to
+;; port, with the shore 1,130 yd ahead; the beam ray was clear, her turn was not (lake seed 36, aground
+;; at t = 3,445 s).  A beacon turn over 90 degrees must fit her turn.
+(deffunction beacon-turn-fits "TRUE if a channel-beacon turn ?tu (deg signed) is at most 90 degrees,
+  or her turn to that side fits (turn-fits)."
+  (?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
+  (or (<= (abs ?tu) 90.0) (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
+
 (defrule shore-near-steer-proposal
   "Shore near and the zone's turn leads to open water (the ray nearest its heading clear beyond
-   shore-clear-factor * the limit), or is a channel beacon whose ray is clear beyond the limit:
-   take the zone's heading."
+   shore-clear-factor * the limit), or is a channel beacon whose ray is clear beyond the limit and,
+   for a turn over 90 degrees, whose turn fits (beacon-turn-fits): take the zone's heading."
   (declare (salience ?*shore*))
   (logical (shore-near (own ?o) (range ?rg) (limit ?lim) (how ?how) (rule ?fr))
            (proposal (own ?o) (heading ?ph) (turn ?tu) (trusted ?tr) (rule ?pr) (why ?pw) (why-fn ?pwf)
                      (why-args $?pwa))
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (tactical-diameter ?td))
            (test (not-reversing ?o ?h ?oh ?tu))
            (test (if (eq ?tr yes)
-                  then (>= (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
+                  then (and (>= (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
+                            (beacon-turn-fits ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
                   else (and (>= (abs ?tu) ?*shore-min-turn*)
                             (>= (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
                                 (* ?*shore-clear-factor* ?lim))))))
   =>
   (bind ?hd (shore-steer-or-keep ?h ?oh ?ph ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
                                  (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))))
-  (bind ?sp (shore-colreg-speed ?o -1.0))
+  (bind ?sp (shore-colreg-speed ?o -1.0 ?os))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (speed ?sp)
                   (rules ?fr ?pr shore-near-steer-proposal)
@@ -143,7 +155,7 @@
            (shore (own ?o) (ahead-range ?a) (fwd-range ?f) (fwd-rel-bearing ?fr-rel)
                   (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (tactical-diameter ?td)))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (tactical-diameter ?td)))
   =>
   (bind ?tu (shore-open-turn ?o ?h ?oh ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
                              (shore-away-side ?f ?fr-rel ?lim)))
@@ -151,7 +163,7 @@
   ;; eased at each 30-degree step), and stop if that turn's circle does not fit
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)))
   (bind ?stop (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
-  (bind ?sp (shore-colreg-speed ?o ?stop))
+  (bind ?sp (shore-colreg-speed ?o ?stop ?os))
   (bind ?target (norm360 (+ ?h ?tu)))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore-open* 10))
                   (heading (shore-steer-or-keep ?h ?oh ?target ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90

@@ -57,7 +57,7 @@
   ?*stand-on-wait* = 60.0     ; s: the stand-on vessel gives the give-way vessel this long to act
   ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
   ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
-  ?*shore-fit-factor* = 1.2   ; a turning circle fits a side when its rays clear this * TD * sin(ray)
+  ?*shore-fit-factor* = 1.2   ; her turning path fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0
   ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
                               ; turning circle fits: stop (take way off, Rule 8 e)
   ?*shore-blocked-factor* = 0.75 ; shore ahead nearer than this * gnct while her avoiding course is
@@ -291,15 +291,22 @@
    then (if (>= ?s30 ?need) then 30.0 else (if (>= ?s60 ?need) then 60.0 else 90.0))
    else (if (>= ?p30 ?need) then -30.0 else (if (>= ?p60 ?need) then -60.0 else -90.0))))
 
-;; Beyond the seed: a turning circle of diameter TD from the present heading passes the ray at
-;; relative bearing b (on the turn side) at TD * sin(b): 0.5 TD at 30, 0.87 TD at 60, TD abeam.
+;; Beyond the seed: her real path in a turn, not a circle from where she is.  The rudder takes time
+;; to bite, so she runs on about half a TD before the circle begins: the turning trials give an
+;; advance of 0.96 TD for every class at any speed (CV 1,202 yd of a 1,255-yd TD at 7.5 kt), a
+;; transfer of 0.46 TD at 90 degrees.  That path (a run of advance - TD/2, then a circle of diameter
+;; TD) crosses the 30-degree ray at 1.12 TD (about where she has turned 90 degrees), the 60-degree
+;; ray at 1.13 TD (turned 170) and the beam at TD.  The old test, the circle from her position
+;; (TD * sin b: 0.5 TD on the 30-degree ray), let the carrier turn toward a point of the island
+;; 1,405 yd on her starboard bow and ground on it (lake seeds 14, 82; scenario lake-cv-channel-mouth).
 (deffunction turn-fits "TRUE if a turn to side ?side (+1 starboard, -1 port) fits a ship of tactical
-  diameter ?td: the 30/60/90-degree rays on that side clear shore-fit-factor * ?td * sin(ray)."
+  diameter ?td: the 30/60/90-degree rays on that side clear shore-fit-factor * ?td * 1.1, 1.15 and 1.0
+  (where her turning path, advance 0.96 TD, crosses them)."
   (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
   (bind ?m (* ?*shore-fit-factor* ?td))
   (if (> ?side 0)
-   then (and (>= ?s30 (* 0.5 ?m)) (>= ?s60 (* 0.866 ?m)) (>= ?s90 ?m))
-   else (and (>= ?p30 (* 0.5 ?m)) (>= ?p60 (* 0.866 ?m)) (>= ?p90 ?m))))
+   then (and (>= ?s30 (* 1.1 ?m)) (>= ?s60 (* 1.15 ?m)) (>= ?s90 ?m))
+   else (and (>= ?p30 (* 1.1 ?m)) (>= ?p60 (* 1.15 ?m)) (>= ?p90 ?m))))
 
 (deffunction open-side-turn "Signed turn (deg) toward the side whose turning circle fits (turn-fits),
   or, when both or neither fit, side ?away when it is not 0 (+1 starboard, -1 port: away from a near
@@ -354,6 +361,23 @@
   else the nearest 30/60/90-degree ray."
   (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
   (if (< (abs ?tu) 15.0) then ?ahead else (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)))
+
+;; Beyond the seed: the rays reach the beam only.  An avoiding course more than 90 degrees off
+;; her heading is judged by the beam ray on its side (ray-at), by whether her turn to that side fits
+;; (turn-fits: she sweeps the 30/60/90-degree rays on the way), and, when the nearest shore inside
+;; the limit lies abaft the beam (nearer than the nearest point forward of the beam), as leading
+;; into it: the course points where no ray looks.  A carrier turned 144 degrees to starboard for
+;; COLREG across a shore 1,500 yd on her starboard bow (lake seed 82), another 176 degrees back
+;; toward the shore she had turned from (seed 3).
+(deffunction course-into-shore "TRUE if an avoiding turn ?tu (deg signed, from her heading) leads into
+  shoal water closer than ?lim: the ray toward it (ray-at) is inside ?lim; for turns over 90 degrees
+  also when that turn does not fit (turn-fits), or the nearest shore ?near is inside ?lim and abaft
+  the beam (nearer than the nearest point forward of the beam, ?fwd)."
+  (?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?near ?fwd ?td ?lim)
+  (or (< (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
+      (and (> (abs ?tu) 90.0)
+           (or (not (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+               (and (< ?near ?lim) (< ?near ?fwd))))))
 
 (deffunction fmt-yd "Yards as an integer with thousands separators: 3,200."
   (?yd)
