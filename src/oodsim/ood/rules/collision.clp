@@ -42,6 +42,30 @@
   (bind ?cp (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (- ?h ?turn)) ?s)))
   (if (> ?cp ?cs) then port else starboard))
 
+(deffunction passes-starboard-to-starboard "TRUE if, on the present courses (own ?h at ?s kt, the other
+  ?xh at ?xs kt, at range ?rg and true bearing ?tb), the other passes down own starboard side at a
+  CPA of at least 100 yd on a course more than 90 degrees from own: then she sees own ship pass down
+  her starboard side too."
+  (?rg ?tb ?xh ?xs ?h ?s)
+  (if (<= (abs (angle-diff ?h ?xh)) 90.0) then (return FALSE))
+  (bind ?r (cpa-at ?rg ?tb ?xh ?xs ?h ?s))
+  (if (or (< (nth$ 1 ?r) 100.0) (< (nth$ 2 ?r) 0.0)) then (return FALSE))
+  (bind ?t (nth$ 2 ?r))
+  (bind ?cx (+ (* ?rg (sin (deg-rad ?tb))) (* ?t ?*kt-yds* (- (* ?xs (sin (deg-rad ?xh))) (* ?s (sin (deg-rad ?h)))))))
+  (bind ?cy (+ (* ?rg (cos (deg-rad ?tb))) (* ?t ?*kt-yds* (- (* ?xs (cos (deg-rad ?xh))) (* ?s (cos (deg-rad ?h)))))))
+  (bind ?rel (angle-diff ?h (rad-deg (atan2 ?cx ?cy))))
+  (> ?rel 0.0))
+
+(deffunction close-quarters-side "Side of the close-quarters turn: port when the two pass starboard
+  to starboard on opposing courses (passes-starboard-to-starboard: both ships see it, both turn away
+  to port and the pass opens); else turn-side.  By turn-side alone each ship picked the side her own
+  turn passed farther off, assuming the other held on: the carrier turned to starboard to cross
+  ahead of the oiler while the oiler turned to port, and the two turns converged onto parallel
+  courses 170 yd apart (lake seed 6, collision)."
+  (?rb ?rg ?tb ?xh ?xs ?h ?s ?turn)
+  (if (and (< ?rb 180.0) (passes-starboard-to-starboard ?rg ?tb ?xh ?xs ?h ?s)) then port
+   else (turn-side ?rb ?rg ?tb ?xh ?xs ?h ?s ?turn)))
+
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
   "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
@@ -182,7 +206,7 @@
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   (not (encounter (own ?o) (other ?c)))
   =>
-  (bind ?a (if (eq (turn-side ?rb ?rg ?tb ?xh ?xs ?oh ?os ?*alter*) port) then (- 0.0 ?*alter*) else ?*alter*))
+  (bind ?a (if (eq (close-quarters-side ?rb ?rg ?tb ?xh ?xs ?oh ?os ?*alter*) port) then (- 0.0 ?*alter*) else ?*alter*))
   (bind ?crs (norm360 (+ ?oh ?a)))
   (assert (encounter (own ?o) (other ?c) (situation close-quarters) (role give-way) (action steer)
                      (base-heading ?oh) (base-speed ?os)
@@ -508,3 +532,48 @@
   (shore-near (own ?o))
   =>
   (modify ?r (course no)))
+
+;;; ---------------------------------------------------------------- shore turns and contacts
+;;; Beyond the seed (Rule 8 a, good seamanship): a shore or zone turn is chosen from the chart
+;;; alone, and outranks the stand-on vessel's hold and a contact not yet classified.  Turning from
+;;; the chart alone turned ships across the bow of a contact (lake seed 6: the carrier's zone turn
+;;; 54 degrees to starboard across the bow of the oiler she was passing starboard to starboard at
+;;; 1,300 yd; collision).  These helpers let shoreline.clp keep its turns clear of contacts.
+(deffunction contacts-cpa-min "The nearest approach (yd) of own ship ?o's contacts if she steered
+  ?h at ?s kt, and that contact: (create$ yd other).  For a contact closing (0 <= TCPA <
+  tcpa-act) its CPA, else its present range; (create$ 1e9 nil) without contacts."
+  (?o ?h ?s)
+  (bind ?m 1.0e9)
+  (bind ?who nil)
+  (do-for-all-facts ((?c contact)) (and (eq ?c:own ?o) (< ?c:range ?*act-range*))
+    (bind ?r (cpa-at ?c:range ?c:true-bearing ?c:other-heading ?c:other-speed ?h ?s))
+    (bind ?v (if (and (>= (nth$ 2 ?r) 0.0) (< (nth$ 2 ?r) ?*tcpa-act*)) then (nth$ 1 ?r) else ?c:range))
+    (if (< ?v ?m) then (bind ?m ?v) (bind ?who ?c:other)))
+  (create$ ?m ?who))
+
+(deffunction turn-into-contact "TRUE if own ship ?o steering ?to at ?s kt instead of ?from would
+  bring a contact inside cpa-danger and nearer than on ?from (by more than 5 yd)."
+  (?o ?from ?to ?s)
+  (bind ?c (nth$ 1 (contacts-cpa-min ?o ?to ?s)))
+  (and (< ?c ?*cpa-danger*) (< ?c (- (nth$ 1 (contacts-cpa-min ?o ?from ?s)) 5.0))))
+
+(deffunction shore-side-clear-of-contacts "Signed shore turn for ?o heading ?h at ?s kt: ?tu, or the
+  open-side turn to the other side (open-turn-on) when ?tu would bring a contact inside cpa-danger,
+  the other side's turning circle fits (turn-fits) and its turn passes every contact farther off
+  (by cpa-danger / 4)."
+  (?o ?h ?s ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  (bind ?c (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu)) ?s)))
+  (if (>= ?c ?*cpa-danger*) then (return ?tu))
+  (bind ?side (- 0 (sign ?tu)))
+  (if (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)) then (return ?tu))
+  (bind ?tu2 (open-turn-on ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+  (if (> (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu2)) ?s)) (+ ?c (* 0.25 ?*cpa-danger*)))
+   then ?tu2 else ?tu))
+
+(deffunction why-shore-contact "'; to port/starboard, not to starboard/port: that turn brings C within N yd'
+  when the shore turn ?tu was moved to the other side from ?tu0 for contact reasons, else ''."
+  (?o ?h ?s ?tu0 ?tu)
+  (if (= (sign ?tu0) (sign ?tu)) then (return ""))
+  (bind ?r (contacts-cpa-min ?o (norm360 (+ ?h ?tu0)) ?s))
+  (format nil "; not to %s: that turn brings %s within %s yd"
+          (if (> ?tu0 0.0) then "starboard" else "port") (nth$ 2 ?r) (fmt-yd (nth$ 1 ?r))))

@@ -55,13 +55,17 @@
   (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f))
   (assert (shore-turn (own ?o) (heading ?heading))))
 
-(deffunction shore-open-turn "Signed open-side turn (deg) for ?o (open-side-turn); if that would
-  reverse a shore turn under way (not-reversing), the open-side turn on the side she is turning to:
-  a turn under way is re-evaluated on its own side, not dropped."
-  (?o ?heading ?ordered ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
-  (bind ?tu (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
-  (if (not-reversing ?o ?heading ?ordered ?tu) then ?tu
-   else (open-turn-on (turn-dir ?heading ?ordered) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)))
+(deffunction shore-open-turn "Signed open-side turn (deg) for ?o at ?s kt (open-side-turn), moved to
+  the other side when it would turn her toward a contact (shore-side-clear-of-contacts,
+  collision.clp); if that would reverse a shore turn under way (not-reversing), the open-side turn
+  on the side she is turning to: a turn under way is re-evaluated on its own side, not dropped.
+  (create$ turn chart-turn): chart-turn is the turn the chart alone gave when a contact moved it."
+  (?o ?heading ?ordered ?s ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
+  (bind ?tu0 (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
+  (bind ?tu (shore-side-clear-of-contacts ?o ?heading ?s ?tu0 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
+  (if (not-reversing ?o ?heading ?ordered ?tu) then (create$ ?tu ?tu0)
+   else (bind ?tu (open-turn-on (turn-dir ?heading ?ordered) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+        (create$ ?tu ?tu)))
 
 ;; Beyond the seed: an avoiding course that leads into shoal water (collision.clp's course-blocked)
 ;; makes colreg-avoid-slow-instead keep her heading and take way off, "the shore rules keep her off
@@ -102,10 +106,10 @@
           (why-shore-blocked ?sp)))
 
 (deffunction why-shore-open "Why of an open-side shore turn."
-  (?rg ?how ?lim ?tu ?target ?stop ?sp ?a)
-  (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s%s"
+  (?rg ?how ?lim ?tu ?target ?stop ?sp ?a ?o ?h ?v ?tu0)
+  (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s%s%s"
           (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu)) (if (> ?tu 0.0) then "starboard" else "port")
-          (fmt-deg ?target)
+          (fmt-deg ?target) (why-shore-contact ?o ?h ?v ?tu0 ?tu)
           (if (>= ?stop 0.0) then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a))
            else (why-shore-blocked ?sp))))
 
@@ -119,8 +123,9 @@
                      (why-args $?pwa))
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (speed ?v))
            (test (not-reversing ?o ?h ?oh ?tu))
+           (test (not (turn-into-contact ?o ?oh ?ph ?v)))
            (test (if (eq ?tr yes)
                   then (>= (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
                   else (and (>= (abs ?tu) ?*shore-min-turn*)
@@ -143,13 +148,15 @@
            (shore (own ?o) (ahead-range ?a) (fwd-range ?f) (fwd-rel-bearing ?fr-rel)
                   (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (tactical-diameter ?td)))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (speed ?v) (tactical-diameter ?td)))
   =>
-  (bind ?tu (shore-open-turn ?o ?h ?oh ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
+  (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
                              (shore-away-side ?f ?fr-rel ?lim)))
+  (bind ?tu (nth$ 1 ?ot))
+  (bind ?tu0 (nth$ 2 ?ot))
   ;; the shore ahead inside her advance: the whole 90 degrees at once (the rudder held over, not
   ;; eased at each 30-degree step), and stop if that turn's circle does not fit
-  (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)))
+  (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)) (bind ?tu0 (* (sign ?tu0) 90.0)))
   (bind ?stop (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
   (bind ?sp (shore-colreg-speed ?o ?stop))
   (bind ?target (norm360 (+ ?h ?tu)))
@@ -158,7 +165,7 @@
                                                 (* ?*shore-clear-factor* ?lim)))
                   (speed ?sp)
                   (rules ?fr shore-near-steer-open-side)
-                  (why-fn why-shore-open) (why-args ?rg ?how ?lim ?tu ?target ?stop ?sp ?a))))
+                  (why-fn why-shore-open) (why-args ?rg ?how ?lim ?tu ?target ?stop ?sp ?a ?o ?h ?v ?tu0))))
 
 (defrule shore-remember-turn
   "An order given by a shore rule: remember its heading (not logical: it outlives the shore facts),
