@@ -540,40 +540,44 @@
 ;;; 54 degrees to starboard across the bow of the oiler she was passing starboard to starboard at
 ;;; 1,300 yd; collision).  These helpers let shoreline.clp keep its turns clear of contacts.
 (deffunction contacts-cpa-min "The nearest approach (yd) of own ship ?o's contacts if she steered
-  ?h at ?s kt, and that contact: (create$ yd other).  For a contact closing (0 <= TCPA <
-  tcpa-act) its CPA, else its present range; (create$ 1e9 nil) without contacts."
-  (?o ?h ?s)
+  ?h at ?s kt, and that contact: (create$ yd other).  For a contact closing within ?horizon s
+  (0 <= TCPA < ?horizon) its CPA, else its present range; (create$ 1e9 nil) without contacts."
+  (?o ?h ?s ?horizon)
   (bind ?m 1.0e9)
   (bind ?who nil)
   (do-for-all-facts ((?c contact)) (and (eq ?c:own ?o) (< ?c:range ?*act-range*))
     (bind ?r (cpa-at ?c:range ?c:true-bearing ?c:other-heading ?c:other-speed ?h ?s))
-    (bind ?v (if (and (>= (nth$ 2 ?r) 0.0) (< (nth$ 2 ?r) ?*tcpa-act*)) then (nth$ 1 ?r) else ?c:range))
+    (bind ?v (if (and (>= (nth$ 2 ?r) 0.0) (< (nth$ 2 ?r) ?horizon)) then (nth$ 1 ?r) else ?c:range))
     (if (< ?v ?m) then (bind ?m ?v) (bind ?who ?c:other)))
   (create$ ?m ?who))
 
 (deffunction turn-into-contact "TRUE if own ship ?o steering ?to at ?s kt instead of ?from would
-  bring a contact inside cpa-danger and nearer than on ?from (by more than 5 yd)."
+  bring a contact closing within tcpa-act inside cpa-danger and nearer than on ?from (by more than
+  5 yd)."
   (?o ?from ?to ?s)
-  (bind ?c (nth$ 1 (contacts-cpa-min ?o ?to ?s)))
-  (and (< ?c ?*cpa-danger*) (< ?c (- (nth$ 1 (contacts-cpa-min ?o ?from ?s)) 5.0))))
+  (bind ?c (nth$ 1 (contacts-cpa-min ?o ?to ?s ?*tcpa-act*)))
+  (and (< ?c ?*cpa-danger*) (< ?c (- (nth$ 1 (contacts-cpa-min ?o ?from ?s ?*tcpa-act*)) 5.0))))
 
 (deffunction shore-side-clear-of-contacts "Signed shore turn for ?o heading ?h at ?s kt: ?tu, or the
-  open-side turn to the other side (open-turn-on) when ?tu would bring a contact inside cpa-danger,
-  the other side's turning circle fits (turn-fits) and its turn passes every contact farther off
-  (by cpa-danger / 4)."
+  open-side turn to the other side (open-turn-on) when ?tu would bring a contact closing within
+  tcpa-stand-on inside cpa-danger (a CPA further off leaves COLREG time to act: the oiler turned
+  toward the shore for a cruiser 10,000 yd off and grounded, lake seed 7), the other side's
+  turning circle fits (turn-fits), its ray is clear beyond ?need (open water) and its turn passes
+  every contact farther off (by cpa-danger / 4)."
   (?o ?h ?s ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
-  (bind ?c (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu)) ?s)))
+  (bind ?c (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu)) ?s ?*tcpa-stand-on*)))
   (if (>= ?c ?*cpa-danger*) then (return ?tu))
   (bind ?side (- 0 (sign ?tu)))
   (if (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)) then (return ?tu))
   (bind ?tu2 (open-turn-on ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
-  (if (> (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu2)) ?s)) (+ ?c (* 0.25 ?*cpa-danger*)))
+  (if (< (ray-toward ?tu2 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need) then (return ?tu))
+  (if (> (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu2)) ?s ?*tcpa-stand-on*)) (+ ?c (* 0.25 ?*cpa-danger*)))
    then ?tu2 else ?tu))
 
 (deffunction why-shore-contact "'; to port/starboard, not to starboard/port: that turn brings C within N yd'
   when the shore turn ?tu was moved to the other side from ?tu0 for contact reasons, else ''."
   (?o ?h ?s ?tu0 ?tu)
   (if (= (sign ?tu0) (sign ?tu)) then (return ""))
-  (bind ?r (contacts-cpa-min ?o (norm360 (+ ?h ?tu0)) ?s))
+  (bind ?r (contacts-cpa-min ?o (norm360 (+ ?h ?tu0)) ?s ?*tcpa-stand-on*))
   (format nil "; not to %s: that turn brings %s within %s yd"
           (if (> ?tu0 0.0) then "starboard" else "port") (nth$ 2 ?r) (fmt-yd (nth$ 1 ?r))))
