@@ -255,13 +255,30 @@ def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
 
 # Collisions found by `oodsim eval lake` (2 h runs), kept as deterministic scenarios started a little
 # before the trouble from the run's tracks; each collided with the rules before its fix.
-COLLISION_SCENARIOS = ["lake-standon-port-turn"]
+COLLISION_SCENARIOS = ["lake-standon-port-turn", "lake-zone-turn-contact"]
 
 
 @pytest.mark.parametrize("scenario", COLLISION_SCENARIOS)
 def test_collision_scenarios_found_by_eval_no_longer_collide(run_summary, scenario):
     s = run_summary(scenario)
     assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
+
+
+def test_zone_turn_across_a_contact_is_not_taken_and_close_quarters_both_turn_to_port(run_summary):
+    # lake seed 6 (scenario lake-zone-turn-contact): the carrier's zone turn 54 degrees to starboard
+    # across the oiler's bow is not taken (an open-side turn of 30 degrees instead); at close quarters,
+    # passing starboard to starboard, both turn to port; the two keep more than cpa-danger/2 apart
+    s = run_summary("lake-zone-turn-contact")
+    assert s["collisions"] == 0 and s["min_separation_yd"] > 400.0
+    events = [json.loads(line) for line in open(f"{s['out']}/events.jsonl")]
+    orders = [e for e in events if e["kind"] == "order"]
+    cv = [o for o in orders if o["entity"] == "CV-63"]
+    assert not any("zone-open-water-propose-centre" in o["rules"] and starboard_turn(o["prev_heading"], o["heading"]) > 45.0
+                   for o in cv)
+    for ship in ("CV-63", "AOR-1"):
+        cq = [o for o in orders if o["entity"] == ship and o["rules"][0] == "colreg-close-quarters-detect"]
+        assert cq and starboard_turn(cq[0]["prev_heading"], cq[0]["heading"]) < 0.0, ship  # to port
+        assert "alter to port" in cq[0]["why"]
 
 
 def _shore_stbd_60(clear):
