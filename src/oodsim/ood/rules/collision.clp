@@ -540,23 +540,25 @@
 ;;; 54 degrees to starboard across the bow of the oiler she was passing starboard to starboard at
 ;;; 1,300 yd; collision).  These helpers let shoreline.clp keep its turns clear of contacts.
 (deffunction contacts-cpa-min "The nearest approach (yd) of own ship ?o's contacts if she steered
-  ?h at ?s kt, and that contact: (create$ yd other).  For a contact closing within ?horizon s
-  (0 <= TCPA < ?horizon) its CPA, else its present range; (create$ 1e9 nil) without contacts."
-  (?o ?h ?s ?horizon)
+  ?h at ?s kt, and that contact: (create$ yd other), over the contacts nearer than ?within yd.
+  For a contact closing within ?horizon s (0 <= TCPA < ?horizon) its CPA, else its present range;
+  (create$ 1e9 nil) without contacts."
+  (?o ?h ?s ?horizon ?within)
   (bind ?m 1.0e9)
   (bind ?who nil)
-  (do-for-all-facts ((?c contact)) (and (eq ?c:own ?o) (< ?c:range ?*act-range*))
+  (do-for-all-facts ((?c contact)) (and (eq ?c:own ?o) (< ?c:range ?within))
     (bind ?r (cpa-at ?c:range ?c:true-bearing ?c:other-heading ?c:other-speed ?h ?s))
     (bind ?v (if (and (>= (nth$ 2 ?r) 0.0) (< (nth$ 2 ?r) ?horizon)) then (nth$ 1 ?r) else ?c:range))
     (if (< ?v ?m) then (bind ?m ?v) (bind ?who ?c:other)))
   (create$ ?m ?who))
 
 (deffunction turn-into-contact "TRUE if own ship ?o steering ?to at ?s kt instead of ?from would
-  bring a contact closing within tcpa-act inside cpa-danger and nearer than on ?from (by more than
-  5 yd)."
+  bring a contact nearer than 2 x cpa-risk and closing within tcpa-act inside cpa-danger, and
+  nearer than on ?from (by more than 5 yd).  Not for contacts farther off: the cruiser's zone turn
+  was set aside for a carrier 9,900 yd away, and the changed tracks grounded the oiler (lake seed 8)."
   (?o ?from ?to ?s)
-  (bind ?c (nth$ 1 (contacts-cpa-min ?o ?to ?s ?*tcpa-act*)))
-  (and (< ?c ?*cpa-danger*) (< ?c (- (nth$ 1 (contacts-cpa-min ?o ?from ?s ?*tcpa-act*)) 5.0))))
+  (bind ?c (nth$ 1 (contacts-cpa-min ?o ?to ?s ?*tcpa-act* (* 2.0 ?*cpa-risk*))))
+  (and (< ?c ?*cpa-danger*) (< ?c (- (nth$ 1 (contacts-cpa-min ?o ?from ?s ?*tcpa-act* (* 2.0 ?*cpa-risk*))) 5.0))))
 
 (deffunction shore-side-clear-of-contacts "Signed shore turn for ?o heading ?h at ?s kt: ?tu, or the
   open-side turn to the other side (open-turn-on) when ?tu would bring a contact closing within
@@ -565,19 +567,19 @@
   turning circle fits (turn-fits), its ray is clear beyond ?need (open water) and its turn passes
   every contact farther off (by cpa-danger / 4)."
   (?o ?h ?s ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
-  (bind ?c (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu)) ?s ?*tcpa-stand-on*)))
+  (bind ?c (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu)) ?s ?*tcpa-stand-on* ?*act-range*)))
   (if (>= ?c ?*cpa-danger*) then (return ?tu))
   (bind ?side (- 0 (sign ?tu)))
   (if (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)) then (return ?tu))
   (bind ?tu2 (open-turn-on ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
   (if (< (ray-toward ?tu2 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need) then (return ?tu))
-  (if (> (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu2)) ?s ?*tcpa-stand-on*)) (+ ?c (* 0.25 ?*cpa-danger*)))
+  (if (> (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu2)) ?s ?*tcpa-stand-on* ?*act-range*)) (+ ?c (* 0.25 ?*cpa-danger*)))
    then ?tu2 else ?tu))
 
 (deffunction why-shore-contact "'; to port/starboard, not to starboard/port: that turn brings C within N yd'
   when the shore turn ?tu was moved to the other side from ?tu0 for contact reasons, else ''."
   (?o ?h ?s ?tu0 ?tu)
   (if (= (sign ?tu0) (sign ?tu)) then (return ""))
-  (bind ?r (contacts-cpa-min ?o (norm360 (+ ?h ?tu0)) ?s ?*tcpa-stand-on*))
+  (bind ?r (contacts-cpa-min ?o (norm360 (+ ?h ?tu0)) ?s ?*tcpa-stand-on* ?*act-range*))
   (format nil "; not to %s: that turn brings %s within %s yd"
           (if (> ?tu0 0.0) then "starboard" else "port") (nth$ 2 ?r) (fmt-yd (nth$ 1 ?r))))
