@@ -125,7 +125,7 @@
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
            (ship (id ?o) (heading ?h) (ordered-heading ?oh) (speed ?v))
            (test (not-reversing ?o ?h ?oh ?tu))
-           (test (not (turn-into-contact ?o ?oh ?ph ?v)))
+           (test (or (eq ?tr yes) (not (turn-into-contact ?o ?oh ?ph ?v))))
            (test (if (eq ?tr yes)
                   then (>= (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
                   else (and (>= (abs ?tu) ?*shore-min-turn*)
