@@ -233,10 +233,7 @@ class Receiver:
                 del self._events[:-self.keep_events]
 
     def _entity_state(self, pdu: EntityState, t: float) -> None:
-        key = pdu.entity_id
-        if self.own is not None and (key.site, key.application) == self.own:
-            self.counts["own"] += 1
-            return
+        key = pdu.entity_id  # (our own were set aside in feed, by their id bytes)
         if not _plausible(pdu):
             self.counts["malformed"] += 1
             return

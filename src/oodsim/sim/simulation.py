@@ -164,7 +164,7 @@ class Simulation:
 
     def sense(self):
         f, s = self.fleet, self.fleet.state
-        pic, n_remote = self.surface_picture()
+        pic, _ = self.surface_picture()
         r = self.opt.sensor_range_yd
         pairs = pairs_within(pic["x"], pic["y"], r) if len(pic["ids"]) > DENSE_SHIPS else None
         self._step_pairs = (self.k, pairs, r)  # (the hull check of this step uses them too)
