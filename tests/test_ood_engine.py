@@ -146,3 +146,51 @@ def test_runtime_error_in_a_user_rule_is_a_user_error(tmp_path):
 def test_bad_entity_id_is_a_user_error():
     with pytest.raises(UserError, match="entity id"):
         OODEngine("open").decide(0.0, ships(["CG 52"], [0], [0], [0], [10]))
+
+
+def _slot(eng, template, key, slot):
+    """A slot of the fact whose first key slot is `key`, read back from CLIPS's own fact text."""
+    for text in eng.facts(template):
+        if f"(own {key})" in text or f"(id {key})" in text:
+            return float(re.search(rf"\({slot} ([-0-9.e+]+)\)", text).group(1))
+    raise AssertionError(f"no {template} fact for {key}")
+
+
+def test_compiled_slot_writer_leaves_the_facts_python_would_write():
+    # the same three cycles through the compiled C-API writer (ood/native.py) and through clipspy's
+    # Python calls: every fact of every template reads back the same
+    def run(compiled):
+        eng = OODEngine("open")
+        if not compiled:
+            for t in eng._tables:
+                t.writer = None
+        s = meeting()
+        for k in range(3):
+            s["y"] = s["y"] + np.array([40.0, -40.0]) * k
+            s["heading"] = np.array([0.0 + 3 * k, 180.0])
+            eng.decide(0.1 * k, s, contacts(s))
+        return sorted(eng.facts("contact") + eng.facts("ship")), eng.facts_written
+    fast, slow = run(True), run(False)
+    assert fast == slow and fast[1] > 4  # the second and third cycles rewrote facts
+
+
+def test_ship_positions_no_rule_reads_are_rewritten_only_far_apart(tmp_path):
+    # no built-in rule reads a ship's x or y: a 100-yd move does not rewrite (and re-fire) her fact;
+    # once a loaded rule reads x, positions are written to their resolution again
+    s = ships(["A", "B"], [0, 50000], [0, 0], [0, 0], [15, 15])
+    eng = OODEngine("open")
+    assert not eng.positions_read
+    eng.decide(0.0, s, contacts(s))
+    s["y"] = s["y"] + 100.0
+    eng.decide(0.1, s, contacts(s))
+    assert _slot(eng, "ship", "A", "y") == 0.0
+    s["y"] = s["y"] + 500.0
+    eng.decide(0.2, s, contacts(s))
+    assert _slot(eng, "ship", "A", "y") == 600.0
+    p = write(tmp_path, '(defrule user-north-flag (ship (id ?o) (y ?y&:(> ?y 650.0))) => '
+                        '(assert (order (ship ?o) (heading 90.0))))\n')
+    eng.load(p)
+    s["y"] = s["y"] + 100.0
+    orders = eng.decide(0.3, s, contacts(s))
+    assert eng.positions_read and _slot(eng, "ship", "A", "y") == 700.0
+    assert {o.ship for o in orders if o.heading == 90.0} == {"A", "B"}

@@ -1,4 +1,5 @@
-"""The Officer of the Deck's CLIPS engine: the one module in oodsim that imports clipspy.
+"""The Officer of the Deck's CLIPS engine: with ood/native.py (compiled slot writes through CLIPS's
+C API), the only code in oodsim that touches clipspy.
 
 `OODEngine` owns one `clips.Environment`.  It loads rules/templates.clp, then the world's rule
 files in a fixed order, then user rule files; each decision cycle it writes the sensing arrays
@@ -22,6 +23,7 @@ import numpy as np
 from ..errors import UserError
 from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
                     changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
+from .native import NumberWriter, address
 from .params import clips_global, merge_params, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
@@ -67,6 +69,10 @@ def world_rule_files(world: str, avoidance: str | None = None, air: bool = False
     return files
 _ID_RE = re.compile(r'^[^\s()"&|<~;?$]+$')
 _PROBLEM_RE = re.compile(r"\[([A-Z]+[0-9]+)\]\s+(.*?), Line (\d+):\s+(.*?)(?:\n\s*\n|\Z)", re.S)
+# A rule or function reads a position when it names slot x or y in a pattern, `?f:x`, or calls
+# fact-slot-value (any slot: counted as a read).  No built-in rule does.
+_READS_POSITION = re.compile(r"\((?:x|y)[\s)]|\?[\w-]+:(?:x|y)\b|fact-slot-value")
+UNREAD_POSITION_YD = 500.0  # ship x/y that no loaded rule reads are rewritten only this far apart
 _HEADING_EPS = 0.05  # deg: an order within this of the ordered heading does not change it
 _SPEED_EPS = 0.005  # kt
 
@@ -246,6 +252,8 @@ class _FactTable:
         self.mod = _lib.CreateFactModifier(eng._cenv, _ffi.NULL) if eng._fast else None
         self.builder = _lib.CreateFactBuilder(eng._cenv, layout.template.encode()) if eng._fast else None
         self.key_b = [k.encode() for k in self.key_slots]
+        # numbers-only cycles (the usual change) are written by one compiled call (ood/native.py)
+        self.writer = NumberWriter(self.mod, self.num_b) if eng._fast and NumberWriter.available else None
         self.clear()
 
     def clear(self):
@@ -256,6 +264,7 @@ class _FactTable:
         self.codes: np.ndarray | None = None  # the facts' keys as the frames' codes, when they had them
         self.space = None
         self.facts: list = []
+        self.ptrs = np.zeros(0, dtype=np.int64)  # the facts' C pointers (for the compiled writer)
         self.last = np.zeros((0, len(self.num_slots)))
         self.last_sym: list = []
 
@@ -324,6 +333,11 @@ class _FactTable:
         if same_sym:
             if not cells.shape[0]:
                 return 0  # the usual quiet cycle
+            if self.writer is not None:
+                written = self.writer.write(self.ptrs, cells, num)
+                if written < 0:
+                    raise RuntimeError(f"CLIPS could not modify {self.facts[-written - 1]}")
+                return written
             return self._write_cells(num, cells.tolist())
         changed: dict[int, list] = {}
         if cells.shape[0]:
@@ -420,10 +434,14 @@ class _FactTable:
         last = num.copy()
         last[kept] = self.last[src[kept]]
         facts, last_sym = _gather(self.facts, src), _gather(self.last_sym, src)
+        ptrs = np.zeros(len(src), dtype=np.int64)
+        ptrs[kept] = self.ptrs[src[kept]]
         for j in added:
             facts[j] = self._assert(key(j), num[j].tolist(), sym[j])
             last_sym[j] = sym[j]
-        self.facts, self.last, self.last_sym = facts, last, last_sym
+            if self.writer is not None:
+                ptrs[j] = address(facts[j]._fact)
+        self.facts, self.last, self.last_sym, self.ptrs = facts, last, last_sym, ptrs
 
     def _assert(self, key: tuple, nums: list, syms: tuple):
         """Assert one fact (C fact builder, else clipspy's assert_fact); its clipspy wrapper."""
@@ -507,6 +525,8 @@ class OODEngine:
         self._cells = np.empty(1024, dtype=np.int64)  # changed_cells4's output, grown as needed
         self._sync_key = None  # last cycle's frames, tables' `last` arrays and changed_cells4 arguments
         changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
+        NumberWriter.load()
+        self._tune_unread_positions()
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
         self._air_facts = False
@@ -619,6 +639,8 @@ class OODEngine:
         a ship's ordered heading or speed (at most one per ship).  Each table is a dict of arrays
         (see docs/rules.md) or a ready `Frame` (the simulation's fast path).  Air entities' orders,
         launches and notices of the cycle are left in `air_orders`, `launches` and `notices`."""
+        if self._touched:  # a file or the console may have added rules that read positions
+            self._tune_unread_positions()
         self._set_now(float(t))
         if not isinstance(ships, Frame):
             ships = ship_frame(ships)
@@ -655,6 +677,19 @@ class OODEngine:
         orders = self._collect(ships) if fired or self._touched else []  # (orders too come from firings)
         self._touched = False
         return orders
+
+    def _tune_unread_positions(self) -> None:
+        """Ship x/y deadband: the resolution's when a loaded rule or function reads a position, else
+        UNREAD_POSITION_YD.  A ship fact rewritten for a 25-yd move re-fires every rule that matches
+        it (transit-goal-steer's intent and the choice among intents): a sixth of a big fleet's cycle."""
+        text = "\n".join(str(c) for c in itertools.chain(self.env.rules(), self.env.functions()))
+        read = _READS_POSITION.search(text) is not None
+        tab = self._ships
+        for slot in ("x", "y"):
+            c = tab.num_slots.index(slot)
+            tab.tol[c] = self.resolution.get(slot, 0.0) if read else max(UNREAD_POSITION_YD,
+                                                                            self.resolution.get(slot, 0.0))
+        self.positions_read = read
 
     def run_rules(self) -> int:
         """Run the agenda to the end (CLIPS `run`); returns the rules fired."""

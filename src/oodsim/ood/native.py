@@ -1,0 +1,109 @@
+"""Slot writes from compiled code straight into CLIPS's C fact-modifier API.
+
+A decision cycle of a big fleet rewrites a few hundred facts.  Done from Python, each changed
+slot costs two cffi crossings (CreateFloat, FMPutSlot) and each fact two more (FMSetFact,
+FMModify), plus the loop around them.  `write_numbers` makes the same calls from one numba kernel:
+the C functions are reached through their addresses (looked up in the library clipspy has loaded),
+so the compiled kernel can be cached on disk (no address is baked into it).  CLIPS 6.4 API:
+`FactModifierError FMSetFact(FactModifier *, Fact *)`, `PutSlotError FMPutSlotFloat(FactModifier *, const char *,
+double)`, `Fact *FMModify(FactModifier *)` (clips.h, Advanced Programming Guide section 4.6).
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
+
+try:
+    from clips import _clips
+    from clips._clips import ffi as _ffi, lib as _lib
+except ImportError:  # pragma: no cover - other clipspy layouts: the engine writes through Python
+    _clips = _ffi = _lib = None
+_C_FUNCTIONS = ("FMSetFact", "FMPutSlotFloat", "FMModify")
+
+_I64 = ir.IntType(64)
+
+
+@intrinsic
+def _call2(typingctx, fn, a, b):
+    """fn(a, b) for FMSetFact: two pointers, returning an int enum (0: no error)."""
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(32), [_I64, _I64])
+        res = builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1], args[2]])
+        return builder.sext(res, _I64)
+    return types.int64(types.int64, types.int64, types.int64), codegen
+
+
+@intrinsic
+def _call_put(typingctx, fn, a, b, v):
+    """fn(a, b, v) for FMPutSlotFloat: two pointers and a double, returning an int enum (0: no error)."""
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(32), [_I64, _I64, ir.DoubleType()])
+        res = builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1], args[2], args[3]])
+        return builder.sext(res, _I64)
+    return types.int64(types.int64, types.int64, types.int64, types.float64), codegen
+
+
+@intrinsic
+def _call1(typingctx, fn, a):
+    """fn(a) for a C function taking one pointer and returning a pointer (FMModify)."""
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I64, [_I64])
+        return builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1]])
+    return types.int64(types.int64, types.int64), codegen
+
+
+@njit(cache=True)
+def _write_numbers(fns, mod, facts, names, cells, k, num):
+    """Modify fact facts[r] for each run of cells (row * k + column, in row order) with num[r, c]
+    in slot names[c]; returns the facts written, or -(1 + row) for the row CLIPS refused."""
+    n = cells.shape[0]
+    i = 0
+    written = 0
+    while i < n:
+        r = cells[i] // k
+        if _call2(fns[0], mod, facts[r]) != 0:
+            return -(1 + r)
+        while i < n and cells[i] // k == r:
+            c = cells[i] - r * k
+            if _call_put(fns[1], mod, names[c], num[r, c]) != 0:
+                return -(1 + r)
+            i += 1
+        if _call1(fns[2], mod) == 0:
+            return -(1 + r)
+        written += 1
+    return written
+
+
+def address(cdata) -> int:
+    """A cffi pointer as an integer."""
+    return int(_ffi.cast("intptr_t", cdata))
+
+
+class NumberWriter:
+    """Writes the numeric slots of one template's facts from changed cells (see `write`)."""
+
+    available = _lib is not None
+
+    def __init__(self, modifier, slot_names: list[bytes]):
+        so = ctypes.CDLL(_clips.__file__)  # the same library: dlopen hands back the loaded one
+        self.fns = np.array([ctypes.cast(getattr(so, f), ctypes.c_void_p).value for f in _C_FUNCTIONS], dtype=np.int64)
+        self.mod = address(modifier)
+        self._names = [_ffi.new("char[]", s) for s in slot_names]  # kept alive while we write
+        self.names = np.array([address(s) for s in self._names], dtype=np.int64)
+
+    def write(self, facts: np.ndarray, cells: np.ndarray, num: np.ndarray) -> int:
+        """Modify facts (C pointers, one per row of num) in the slots of `cells`; returns the facts
+        written, or -(1 + row) for a row CLIPS refused."""
+        return _write_numbers(self.fns, self.mod, facts, self.names, cells, num.shape[1], num)
+
+    @staticmethod
+    def load() -> None:
+        """Compile (or load from the cache) the kernel now, not in the first decision cycle."""
+        if _lib is not None:
+            _write_numbers(np.zeros(3, dtype=np.int64), 0, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+                           np.zeros(0, dtype=np.int64), 1, np.zeros((0, 1)))
