@@ -68,14 +68,28 @@
 
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
-  "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act)."
+  "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act).  The risk stays
+   while the contact does (colreg-contact-risk-clear): asserted with logical support, it was
+   retracted and asserted again, waking every rule that reads it, whenever the contact's numbers moved."
   (declare (salience ?*assess*))
-  (logical (contact (own ?o) (other ?c)
-                    (range ?r&:(< ?r ?*act-range*))
-                    (cpa ?cpa&:(< ?cpa ?*cpa-risk*))
-                    (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-act*)))))
+  (contact (own ?o) (other ?c)
+           (range ?r&:(< ?r ?*act-range*))
+           (cpa ?cpa&:(< ?cpa ?*cpa-risk*))
+           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-act*))))
+  (not (risk (own ?o) (other ?c)))
   =>
   (assert (risk (own ?o) (other ?c))))
+
+(defrule colreg-contact-risk-clear
+  "No longer a risk of collision (or the contact is gone): forget the risk, before any rule reads it."
+  (declare (salience (+ ?*assess* 1)))
+  ?k <- (risk (own ?o) (other ?c))
+  (not (contact (own ?o) (other ?c)
+                (range ?r&:(< ?r ?*act-range*))
+                (cpa ?cpa&:(< ?cpa ?*cpa-risk*))
+                (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-act*)))))
+  =>
+  (retract ?k))
 
 ;;; ---------------------------------------------------------------- classify (one encounter per pair)
 (deffunction both-starboard-other-gives-way "TRUE if each ship has the other on her starboard side
