@@ -101,16 +101,17 @@
   (and (< ?rb ?*stern-sector*) (< ?ta ?*stern-sector*) (> ?ta ?rb)))
 
 ;;; The sector tests of the classifying rules are test CEs after the contact pattern, not slot
-;;; constraints: so they run for contacts at risk only, not on every contact update.
+;;; constraints, and the pattern comes after (not (encounter ...)): so they run for contacts at risk
+;;; and not yet classified only, not on every contact update.
 
 (defrule colreg-meeting-detect
   "Head-on (Rule 14): each ship sees the other within meet-sector of her bow; both alter to starboard."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (rel-bearing ?rb) (target-angle ?ta))
   (test (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation meeting) (role give-way) (action steer)
                      (base-heading ?oh) (base-speed ?os) (speed ?os)
@@ -123,10 +124,10 @@
    and pass on her starboard side, whatever the bearing."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (target-angle ?ta))
   (test (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation overtaking) (role give-way) (action steer)
                      (base-heading ?oh) (base-speed ?os) (speed ?os)
@@ -138,11 +139,11 @@
   "Being overtaken (Rules 13, 17): the other is in own stern sector and closing; stand on."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (rel-bearing ?rb) (target-angle ?ta))
   (test (and (in-sector ?rb ?*stern-sector* (- 360.0 ?*stern-sector*))
              (not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation overtaken) (role stand-on) (action hold)
                      (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
@@ -154,6 +155,7 @@
    both beams: give way, steer her true bearing + alter to pass astern (at least alter to starboard)."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (true-bearing ?tb) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
            (rel-bearing ?rb) (target-angle ?ta))
   (test (and (in-sector ?rb 0.0 ?*stern-sector*) (not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
@@ -161,7 +163,6 @@
   (test (< ?rb ?*stern-sector*))
   (test (not (both-starboard-other-gives-way ?rb ?ta)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (bind ?crs (starboard-course ?oh (+ ?tb ?*alter*)))
   (assert (encounter (own ?o) (other ?c) (situation crossing) (role give-way) (action steer)
@@ -175,6 +176,7 @@
    stand on (keep course and speed)."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
            (rel-bearing ?rb) (target-angle ?ta))
   (test (and (in-sector ?rb (- 360.0 ?*stern-sector*) 360.0)
@@ -182,7 +184,6 @@
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (> ?rb (- 360.0 ?*stern-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation crossing) (role stand-on) (action hold)
                      (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
@@ -195,12 +196,12 @@
    her starboard bow): she gives way, own ship stands on."
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
            (rel-bearing ?rb) (target-angle ?ta))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (both-starboard-other-gives-way ?rb ?ta))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (assert (encounter (own ?o) (other ?c) (situation crossing) (role stand-on) (action hold)
                      (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
@@ -215,10 +216,10 @@
    (lake seed 68: CPA 791 -> 55 yd, collision); now both turn away to port."
   (declare (salience (- ?*assess* 10)))
   (risk (own ?o) (other ?c))
+  (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs) (rel-bearing ?rb))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
-  (not (encounter (own ?o) (other ?c)))
   =>
   (bind ?a (if (eq (close-quarters-side ?rb ?rg ?tb ?xh ?xs ?oh ?os ?*alter*) port) then (- 0.0 ?*alter*) else ?*alter*))
   (bind ?crs (norm360 (+ ?oh ?a)))
