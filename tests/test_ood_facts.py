@@ -6,7 +6,9 @@ import re
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from oodsim.ood.facts import BIG, changed_cells, contact_frame, ship_frame, shore_frame, zone_frame
+from oodsim.ood import OODEngine
+from oodsim.ood.facts import BIG, CONTACT, changed_cells, contact_frame, ship_frame, shore_frame, zone_frame
+from oodsim.ood.params import DEFAULT_RANGE_RESOLUTION
 from oodsim.sim.simulation import Simulation, SimOptions
 from oodsim.sim.situation import FAR, FLOOR_YD, REL_STEP, quantise
 from oodsim.world.scenario import load_scenario
@@ -29,6 +31,21 @@ def test_deadband_rewrites_only_cells_that_moved_beyond_their_tolerance():
     for k in range(1, 11):
         written += len(changed_cells(np.array([[100.0 + 0.5 * k, 0.0]]), lastc, tol, angle))
     assert written == 2 and abs(lastc[0, 0] - 105.0) <= 2.0
+
+
+def test_contact_deadband_widens_with_her_range():
+    # columns range, cpa, tcpa: 2 yd / 5 yd / 0.5 s plus 0.0005 / 0.002 yd and 0.001 s per yd of range
+    tol = np.array([[2.0, 5.0, 0.5], [0.0005, 0.002, 0.001]])
+    angle = np.zeros(3, dtype=bool)
+    last = np.array([[10000.0, 3000.0, 600.0], [1000.0, 3000.0, 600.0]])
+    new = last + np.array([[6.0, 20.0, 8.0], [6.0, 20.0, 8.0]])  # the same moves at 10,000 and 1,000 yd
+    assert changed_cells(new, last, tol, angle).tolist() == [3, 4, 5]  # written only for the near one
+    eng = OODEngine("open")
+    contact = next(t for t in eng._tables if t.layout is CONTACT)
+    cpa = CONTACT.num_slots.index("cpa")
+    assert contact.tol[1, cpa] == DEFAULT_RANGE_RESOLUTION["cpa"] > 0.0
+    exact = OODEngine("open", resolution=0.0)
+    assert not next(t for t in exact._tables if t.layout is CONTACT).tol.any()  # 0 = every slot exact
 
 
 @settings(max_examples=300, deadline=None)

@@ -24,7 +24,7 @@ from ..errors import UserError
 from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
                     changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
 from .native import NumberWriter, address
-from .params import clips_global, merge_params, merge_resolution
+from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
     from clips._clips import ffi as _ffi, lib as _lib
@@ -223,7 +223,7 @@ def _problems(text: str, shown: dict[str, str]) -> list[RuleProblem]:
     return out
 
 
-_NONE = (np.empty((0, 0)), np.empty((0, 0)), np.empty(0), np.empty(0, dtype=bool))  # no rows to compare
+_NONE = (np.empty((0, 0)), np.empty((0, 0)), np.empty((2, 0)), np.empty(0, dtype=bool))  # no rows to compare
 
 
 def _gather(items: list, src: np.ndarray) -> list:
@@ -244,7 +244,9 @@ class _FactTable:
         self.key_slots, self.num_slots, self.sym_slots = layout.key_slots, layout.num_slots, layout.sym_slots
         self.num_b = [s.encode() for s in self.num_slots]
         self.sym_b = [s.encode() for s in self.sym_slots]
-        self.tol = np.array([eng.resolution.get(s, 0.0) for s in self.num_slots], dtype=float)
+        per_range = eng.range_resolution if self.num_slots[:1] == ("range",) else {}
+        self.tol = np.array([[eng.resolution.get(s, 0.0) for s in self.num_slots],  # changed_cells' tolerances
+                             [per_range.get(s, 0.0) for s in self.num_slots]], dtype=float)
         self.ang = np.array([s in layout.angle_slots for s in self.num_slots], dtype=bool)
         self.ang_names = set(layout.angle_slots)
         # One FactModifier per template: CLIPS 6.4's FMSetFact miscounts memory when one modifier
@@ -483,6 +485,7 @@ class OODEngine:
             params.setdefault("box_table", 0.0)  # COLREG instead of the crude table
         self.params = merge_params(params)
         self.resolution = merge_resolution(resolution)
+        self.range_resolution = merge_range_resolution(resolution)
         self.env = clips.Environment()
         self._cap = _Capture()
         self.env.add_router(self._cap)
@@ -687,8 +690,8 @@ class OODEngine:
         tab = self._ships
         for slot in ("x", "y"):
             c = tab.num_slots.index(slot)
-            tab.tol[c] = self.resolution.get(slot, 0.0) if read else max(UNREAD_POSITION_YD,
-                                                                            self.resolution.get(slot, 0.0))
+            tab.tol[0, c] = self.resolution.get(slot, 0.0) if read else max(UNREAD_POSITION_YD,
+                                                                               self.resolution.get(slot, 0.0))
         self.positions_read = read
 
     def run_rules(self) -> int:

@@ -110,10 +110,14 @@ def clean(num):
     return num
 
 
-@njit(cache=True)
 def changed_cells(num, last, tol, angle):
-    """Cells (row * columns + column) of `num` that moved beyond `tol` (per column) from `last`;
-    `last` takes the new values of those cells.  Angle columns compare the short way round."""
+    """Cells (row * columns + column) of `num` that moved beyond their tolerance from `last`; `last`
+    takes the new values of those cells.  `tol` per column: absolute (1-D), or (2, columns) rows
+    absolute and per unit of the row's first number (a contact's range).  Angle columns compare
+    the short way round."""
+    tol = np.asarray(tol, dtype=float)
+    if tol.ndim == 1:
+        tol = np.vstack([tol, np.zeros_like(tol)])
     out = np.empty(num.size, dtype=np.int64)
     return out[:_changed_into(num, last, tol, angle, out, 0)]
 
@@ -127,7 +131,7 @@ def _changed_into(num, last, tol, angle, out, m):
             d = num[r, c] - last[r, c]
             if angle[c]:
                 d = (d + 180.0) % 360.0 - 180.0
-            if abs(d) > tol[c]:
+            if abs(d) > tol[0, c] + tol[1, c] * abs(num[r, 0]):
                 out[m] = r * k + c
                 last[r, c] = num[r, c]
                 m += 1

@@ -99,6 +99,13 @@ DEFAULT_RESOLUTION: dict[str, float] = {
     "center-rel-bearing": 1.0, "beacon-d-true-bearing": 0.5, "beacon-f-true-bearing": 0.5,
 }
 
+# ... plus, for a contact, this much per yard of her range: a plotted contact's numbers are as good
+# as its bearing, and a bearing's error grows with the range (0.1 degree is 0.0017 yd per yd).  At
+# 10,000 yd: CPA and intercept range to 25 yd, TCPA to 10.5 s, range to 7 yd; at 2,000 yd: 9 yd,
+# 2.5 s, 3 yd.  Distant contacts that drift slowly through a rule's thresholds (cpa-risk 2,000 yd,
+# tcpa-act 900 s) were a third of a 1,000-ship fleet's fact writes.
+DEFAULT_RANGE_RESOLUTION: dict[str, float] = {"range": 0.0005, "cpa": 0.002, "tcpa": 0.001, "intercept-range": 0.002}
+
 
 def clips_global(name: str) -> str:
     """Python parameter name -> CLIPS global name without the ?* *: `cpa_risk` -> `cpa-risk`."""
@@ -117,6 +124,15 @@ def merge_params(params: dict | None, source: str = "params") -> dict[str, float
         except (TypeError, ValueError):
             raise UserError(f"{source}: OOD parameter {key!r} must be a number, got {value!r}") from None
     return out
+
+
+def merge_range_resolution(resolution: dict | float | None) -> dict[str, float]:
+    """Per-yard-of-range deadbands of contact slots: the defaults, none when `resolution` is one
+    number (0 = every slot exact), none for a slot `resolution` sets itself."""
+    if isinstance(resolution, (int, float)):
+        return {}
+    given = {k.replace("_", "-") for k in (resolution or {})}
+    return {k: v for k, v in DEFAULT_RANGE_RESOLUTION.items() if k not in given}
 
 
 def merge_resolution(resolution: dict | float | None) -> dict[str, float]:
