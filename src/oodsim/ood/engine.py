@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import UserError
 from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
                     changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
-from .native import NumberWriter, address
+from .native import NumberWriter
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
@@ -255,7 +255,8 @@ class _FactTable:
         self.builder = _lib.CreateFactBuilder(eng._cenv, layout.template.encode()) if eng._fast else None
         self.key_b = [k.encode() for k in self.key_slots]
         # numbers-only cycles (the usual change) are written by one compiled call (ood/native.py)
-        self.writer = NumberWriter(self.mod, self.num_b) if eng._fast and NumberWriter.available else None
+        self.writer = NumberWriter(eng._cenv, self.mod, self.builder, self.key_b + self.sym_b, self.num_b) \
+            if eng._fast and NumberWriter.available else None
         self.clear()
 
     def clear(self):
@@ -438,11 +439,16 @@ class _FactTable:
         facts, last_sym = _gather(self.facts, src), _gather(self.last_sym, src)
         ptrs = np.zeros(len(src), dtype=np.int64)
         ptrs[kept] = self.ptrs[src[kept]]
-        for j in added:
-            facts[j] = self._assert(key(j), num[j].tolist(), sym[j])
-            last_sym[j] = sym[j]
-            if self.writer is not None:
-                ptrs[j] = address(facts[j]._fact)
+        if self.writer is not None and added:  # one compiled call for all the new facts
+            made = self.writer.assert_rows([tuple(key(j)) + tuple(str(v) for v in sym[j]) for j in added], num[added])
+            ptrs[added] = made
+            for j, p in zip(added, made.tolist()):
+                facts[j] = clips.facts.TemplateFact(self.cenv, _ffi.cast("struct fact *", p))  # (retains it)
+                last_sym[j] = sym[j]
+        else:
+            for j in added:
+                facts[j] = self._assert(key(j), num[j].tolist(), sym[j])
+                last_sym[j] = sym[j]
         self.facts, self.last, self.last_sym, self.ptrs = facts, last, last_sym, ptrs
 
     def _assert(self, key: tuple, nums: list, syms: tuple):

@@ -1,4 +1,4 @@
-"""Slot writes from compiled code straight into CLIPS's C fact-modifier API.
+"""Slot writes and fact assertions from compiled code straight into CLIPS's C API.
 
 A decision cycle of a big fleet rewrites a few hundred facts.  Done from Python, each changed
 slot costs two cffi crossings (CreateFloat, FMPutSlot) and each fact two more (FMSetFact,
@@ -6,7 +6,9 @@ FMModify), plus the loop around them.  `write_numbers` makes the same calls from
 the C functions are reached through their addresses (looked up in the library clipspy has loaded),
 so the compiled kernel can be cached on disk (no address is baked into it).  CLIPS 6.4 API:
 `FactModifierError FMSetFact(FactModifier *, Fact *)`, `PutSlotError FMPutSlotFloat(FactModifier *, const char *,
-double)`, `Fact *FMModify(FactModifier *)` (clips.h, Advanced Programming Guide section 4.6).
+double)`, `Fact *FMModify(FactModifier *)`; `assert_rows` likewise asserts a table's new facts
+through `FBPutSlotCLIPSLexeme`, `FBPutSlotFloat` and `FBAssert` (symbols made once and retained)
+(clips.h, Advanced Programming Guide sections 4.5-4.6).
 """
 
 from __future__ import annotations
@@ -23,7 +25,18 @@ try:
     from clips._clips import ffi as _ffi, lib as _lib
 except ImportError:  # pragma: no cover - other clipspy layouts: the engine writes through Python
     _clips = _ffi = _lib = None
-_C_FUNCTIONS = ("FMSetFact", "FMPutSlotFloat", "FMModify")
+_C_FUNCTIONS = ("FMSetFact", "FMPutSlotFloat", "FMModify", "FBPutSlotCLIPSLexeme", "FBPutSlotFloat", "FBAssert")
+_SO = None
+
+
+def _so():
+    """clipspy's C library through ctypes (dlopen hands back the one already loaded)."""
+    global _SO
+    if _SO is None:
+        _SO = ctypes.CDLL(_clips.__file__)
+        _SO.RetainLexeme.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+        _SO.RetainLexeme.restype = None
+    return _SO
 
 _I64 = ir.IntType(64)
 
@@ -49,8 +62,18 @@ def _call_put(typingctx, fn, a, b, v):
 
 
 @intrinsic
+def _call_put_ptr(typingctx, fn, a, b, c):
+    """fn(a, b, c) for FBPutSlotCLIPSLexeme: three pointers, returning an int enum (0: no error)."""
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(32), [_I64, _I64, _I64])
+        res = builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1], args[2], args[3]])
+        return builder.sext(res, _I64)
+    return types.int64(types.int64, types.int64, types.int64, types.int64), codegen
+
+
+@intrinsic
 def _call1(typingctx, fn, a):
-    """fn(a) for a C function taking one pointer and returning a pointer (FMModify)."""
+    """fn(a) for a C function taking one pointer and returning a pointer (FMModify, FBAssert)."""
     def codegen(context, builder, signature, args):
         fnty = ir.FunctionType(_I64, [_I64])
         return builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1]])
@@ -79,22 +102,65 @@ def _write_numbers(fns, mod, facts, names, cells, k, num):
     return written
 
 
+@njit(cache=True)
+def _assert_rows(fns, fb, lex_names, lex, num_names, num, out):
+    """Assert one fact per row through fact builder fb: symbol slots lex_names[c] = lex[r, c]
+    (retained CLIPSLexeme pointers), numbers num_names[c] = num[r, c]; out[r] = the Fact pointer.
+    Returns the rows asserted, or -(1 + row) for the row CLIPS refused."""
+    for r in range(num.shape[0]):
+        for c in range(lex_names.shape[0]):
+            if _call_put_ptr(fns[3], fb, lex_names[c], lex[r, c]) != 0:
+                return -(1 + r)
+        for c in range(num_names.shape[0]):
+            if _call_put(fns[4], fb, num_names[c], num[r, c]) != 0:
+                return -(1 + r)
+        out[r] = _call1(fns[5], fb)
+        if out[r] == 0:
+            return -(1 + r)
+    return num.shape[0]
+
+
 def address(cdata) -> int:
     """A cffi pointer as an integer."""
     return int(_ffi.cast("intptr_t", cdata))
 
 
 class NumberWriter:
-    """Writes the numeric slots of one template's facts from changed cells (see `write`)."""
+    """Writes the numeric slots of one template's facts from changed cells (see `write`), and
+    asserts its new facts (`assert_rows`)."""
 
     available = _lib is not None
 
-    def __init__(self, modifier, slot_names: list[bytes]):
-        so = ctypes.CDLL(_clips.__file__)  # the same library: dlopen hands back the loaded one
+    def __init__(self, env, modifier, builder, lexeme_slots: list[bytes], slot_names: list[bytes]):
+        so = _so()
         self.fns = np.array([ctypes.cast(getattr(so, f), ctypes.c_void_p).value for f in _C_FUNCTIONS], dtype=np.int64)
-        self.mod = address(modifier)
-        self._names = [_ffi.new("char[]", s) for s in slot_names]  # kept alive while we write
-        self.names = np.array([address(s) for s in self._names], dtype=np.int64)
+        self.env, self.mod, self.fb = env, address(modifier), address(builder)
+        self._names = [_ffi.new("char[]", s) for s in slot_names + lexeme_slots]  # kept alive while we write
+        ptrs = [address(s) for s in self._names]
+        self.names = np.array(ptrs[:len(slot_names)], dtype=np.int64)
+        self.lex_names = np.array(ptrs[len(slot_names):], dtype=np.int64)
+        self._lexemes: dict[str, int] = {}
+
+    def lexeme(self, text: str) -> int:
+        """The CLIPS symbol `text` (made once and retained for the environment's life)."""
+        p = self._lexemes.get(text)
+        if p is None:
+            lex = _lib.CreateSymbol(self.env, text.encode())
+            _so().RetainLexeme(address(self.env), address(lex))
+            p = self._lexemes[text] = address(lex)
+        return p
+
+    def assert_rows(self, lexemes: list[tuple], num: np.ndarray) -> np.ndarray:
+        """Assert one fact per row (symbol slots from `lexemes`' strings, numbers from `num`); their
+        Fact pointers.  RuntimeError naming the row when CLIPS refuses one."""
+        lex = np.array([[self.lexeme(v) for v in row] for row in lexemes], dtype=np.int64).reshape(
+            len(lexemes), len(self.lex_names))
+        out = np.zeros(len(lexemes), dtype=np.int64)
+        done = _assert_rows(self.fns, self.fb, self.lex_names, lex, self.names,
+                            np.ascontiguousarray(num, dtype=float).reshape(len(lexemes), len(self.names)), out)
+        if done < 0:
+            raise RuntimeError(f"CLIPS could not assert a fact for {lexemes[-done - 1]}")
+        return out
 
     def write(self, facts: np.ndarray, cells: np.ndarray, num: np.ndarray) -> int:
         """Modify facts (C pointers, one per row of num) in the slots of `cells`; returns the facts
@@ -105,5 +171,7 @@ class NumberWriter:
     def load() -> None:
         """Compile (or load from the cache) the kernel now, not in the first decision cycle."""
         if _lib is not None:
-            _write_numbers(np.zeros(3, dtype=np.int64), 0, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-                           np.zeros(0, dtype=np.int64), 1, np.zeros((0, 1)))
+            none = np.zeros(0, dtype=np.int64)
+            _write_numbers(np.zeros(6, dtype=np.int64), 0, none, none, none, 1, np.zeros((0, 1)))
+            _assert_rows(np.zeros(6, dtype=np.int64), 0, none, np.zeros((0, 0), dtype=np.int64), none,
+                         np.zeros((0, 0)), none)
