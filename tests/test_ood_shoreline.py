@@ -318,3 +318,96 @@ def test_an_avoiding_turn_beyond_the_beam_is_blocked_when_her_turn_does_not_fit(
 def test_grounding_scenarios_found_by_eval_no_longer_ground(run_summary, scenario):
     s = run_summary(scenario)
     assert s["complete"] and s["groundings"] == 0 and s["sim_seconds"] == 600.0
+
+
+# A ship already swinging is on her circle (swing-fits, turn-rate slot of the ship fact): the oiler
+# swinging to starboard at 0.69 deg/s for COLREG (give way to the carrier, steer 050) past the island's
+# SE tip, lake seed 48 at t = 1,582 s: the shore 815 yd ahead (inside the emergency distance), the
+# nearest point 780 yd 5.5 degrees on her starboard bow, 1,220 yd on the 30-degree ray and open beyond
+# on the 60 and 90.  The old rules turned her away from the point, to port, against her swing, and her
+# swing carried her onto the island (aground at t = 1,703 s).
+def swinging(rate, heading=335.6, ordered=50.2, speed=11.6, td=AOR_TD):
+    s = one(heading=heading, ordered=ordered, td=td)
+    s["speed"], s["ordered_speed"], s["turn_rate"] = np.array([speed]), np.array([speed]), np.array([rate])
+    return s
+
+
+SEED48_RAYS = dict(p90=2473.0, p60=4823.0, p30=2202.0, s30=1220.0, s60=BIG, s90=BIG, ahead=815.0, fwd=780.0,
+                   fwd_rel=5.5)
+
+
+def test_a_ship_swinging_clear_of_the_shore_is_not_turned_back(eng):
+    o = eng.decide(0.0, swinging(0.69), shore=rays(**SEED48_RAYS))
+    assert o == []  # she keeps swinging to 050: the shore turn on her side (60 to starboard) is inside it
+    # the same picture on a steady heading (or barely swinging): away from the point, to port, as before
+    for rate in (0.0, 0.1):
+        o = OODEngine("lake").decide(0.0, swinging(rate), shore=rays(**SEED48_RAYS))
+        assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side" and "to port" in o[0].why
+    # swinging to starboard while ordered to port (easing a swing the other way): not her side
+    o = OODEngine("lake").decide(0.0, swinging(0.69, ordered=300.0), shore=rays(**SEED48_RAYS))
+    assert o == [] or "to port" in o[0].why
+
+
+def test_swing_fits_is_her_circle_from_where_she_is(eng):
+    def fits(side, rate, s30, speed=11.6):
+        return str(eng.eval(f"(swing-fits {side} {rate} {speed} {BIG} {BIG} {BIG} {s30} {BIG} {BIG})")) == "TRUE"
+    # R = 11.6 kt * 0.5626 / 0.69 deg/s = 542 yd; the 30-degree ray must clear 1.2 * 2R * 0.5 = 650 yd
+    assert fits(1, 0.69, 700.0) and not fits(1, 0.69, 600.0)
+    assert not fits(-1, 0.69, 700.0)  # swinging to starboard: no port circle
+    assert not fits(1, 0.2, 5000.0)  # under shore-swing-min-rate: not in her turn yet
+    assert not fits(1, 0.35, 1200.0)  # half the rate, twice the radius: 1,300 yd needed
+
+
+# A stale shore-turn memory (lake seed 95): the carrier's shore turn to 272 at t = 3,964 s was still
+# remembered at t = 4,985 s, when she was finishing a COLREG resume to 272 (heading 278.5), the island's
+# NE face 1,207 yd on her port bow.  not-reversing took the resume for that shore turn and turned her
+# 90 degrees to port, onto the island.  Now any other rule's order forgets the shore turn
+# (shore-forget-turn), and the open side is the one whose turn fits: starboard.
+CV95_RAYS = dict(p90=5432.0, p60=1270.0, p30=1330.0, s30=BIG, s60=BIG, s90=BIG, ahead=BIG, fwd=1207.0, fwd_rel=318.0)
+
+
+def test_finishing_a_resume_toward_the_island_she_turns_to_the_side_that_fits(eng):
+    o = eng.decide(0.0, swinging(-0.2, heading=278.5, ordered=272.3, speed=14.8, td=CV_TD), shore=rays(**CV95_RAYS))
+    assert len(o) == 1 and o[0].heading == pytest.approx(308.5) and "to starboard" in o[0].why
+
+
+def test_an_order_from_another_rule_forgets_the_shore_turn(eng):
+    eng.decide(0.0, one(heading=0.0, td=AOR_TD), shore=shore(ahead=1000.0, stbd=300.0))
+    assert len(eng.facts("shore-turn")) == 1
+    s = one(heading=270.0, ordered=270.0, td=AOR_TD)
+    s.update(has_goal=np.array([True]), goal_x=np.array([10000.0]), goal_y=np.array([0.0]))
+    o = eng.decide(1.0, s)  # no shore facts: the transit rules steer for the goal (east)
+    assert o and o[0].rules[-1].startswith("transit-")
+    assert eng.facts("shore-turn") == []
+
+
+def _run_folder(oodsim_cmd, out, scenario):
+    import csv
+    import json
+    import subprocess
+    res = subprocess.run([*oodsim_cmd, "run", scenario, "--out", str(out), "--quiet"], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads(res.stdout.strip().splitlines()[-1])
+    events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines() if line.strip()]
+    tracks = list(csv.DictReader((out / "tracks.csv").open()))
+    return summary, events, tracks
+
+
+# Swings carried onto the island by a shore turn against them (lake seeds 48 and 69): she now completes
+# the turn she is swinging into.  Both grounded with the old rules (at t = 352 s and t = 340 s).
+@pytest.mark.parametrize("scenario, ship, course", [("lake-aor-swing-island-se", "AOR-1", 54.5),
+                                                     ("lake-cv-swing-island-south", "CV-63", 25.7)])
+def test_a_swing_past_the_island_is_completed_not_reversed(oodsim_cmd, tmp_path, scenario, ship, course):
+    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", scenario)
+    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
+    orders = [e for e in events if e["kind"] == "order" and e["entity"] == ship]
+    give_way = next(e for e in orders if e["rules"][0] == "colreg-crossing-starboard-give-way"
+                    and e["rules"][-1] == "colreg-avoid-steer")
+    assert give_way["heading"] == pytest.approx(course, abs=0.5)
+    # she swings on to the give-way course: her swing to starboard is never reversed before she is on it
+    hdg = [(float(r["t"]), float(r["heading"])) for r in tracks if r["id"] == ship and float(r["t"]) >= give_way["t"]]
+    on_course = next(t for t, h in hdg if abs((h - course + 180.0) % 360.0 - 180.0) < 5.0)
+    steps = [(h1 - h0 + 180.0) % 360.0 - 180.0 for (t0, h0), (t1, h1) in zip(hdg, hdg[1:]) if t1 <= on_course]
+    assert len(steps) > 30 and min(steps) > -0.05
+    assert not [e for e in orders if give_way["t"] < e["t"] < on_course and "to port" in e["why"]]

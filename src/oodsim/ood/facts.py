@@ -36,7 +36,7 @@ SHORE_RAY_REL_BEARINGS = (-90.0, -60.0, -30.0, 30.0, 60.0, 90.0)  # of SHORE_RAY
 
 SHIP = Layout("ship", ("id",), (
     "x", "y", "heading", "speed", "ordered-heading", "ordered-speed", "max-speed", "length",
-    "tactical-diameter", "goal-x", "goal-y", "goal-bearing", "goal-range"), ("class", "has-goal"),
+    "tactical-diameter", "goal-x", "goal-y", "goal-bearing", "goal-range", "turn-rate"), ("class", "has-goal"),
     frozenset({"heading", "ordered-heading", "goal-bearing"}))
 CONTACT = Layout("contact", ("own", "other"), (
     "range", "true-bearing", "rel-bearing", "target-angle", "cpa", "tcpa", "intercept-range",
@@ -194,7 +194,7 @@ def ship_frame(ships: Mapping) -> Frame:
     num = np.column_stack((
         x, y, hdg, spd, np.mod(col(ships, "ordered_heading", n, hdg), 360.0), col(ships, "ordered_speed", n, spd),
         col(ships, "max_speed", n, 30.0), col(ships, "length", n, 180.0),
-        col(ships, "tactical_diameter", n, 1000.0), gx, gy, gb, gr))
+        col(ships, "tactical_diameter", n, 1000.0), gx, gy, gb, gr, col(ships, "turn_rate", n, 0.0)))
     cls = ships.get("cls", ships.get("class"))
     cls = ["OTHER"] * n if cls is None else [str(c) for c in np.broadcast_to(np.asarray(cls, dtype=object), (n,))]
     sym = [(c, "yes" if g else "no") for c, g in zip(cls, has_goal.tolist())]

@@ -41,6 +41,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "shore_fit_factor": 1.2,  # a turn fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0 (her path)
     "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
     "shore_blocked_factor": 0.75,  # x gnct: shore ahead nearer while the avoiding course is blocked: shore outranks COLREG
+    "shore_swing_min_rate": 0.25,  # deg/s: a ship swinging this fast is judged on her circle (swing-fits)
     "shore_away_min_rel": 5.0,  # deg: a near shore point further off the bow picks the open side (away)
     "zone_divisor": 3.0,  # zones I-III: turn = centre relative bearing / this (seed)
     "beacon_d_from": 340.0,  # deg true: headings from here ...
@@ -90,7 +91,7 @@ DEFAULT_PARAMS: dict[str, float] = {
 DEFAULT_RESOLUTION: dict[str, float] = {
     "x": 2.0, "y": 2.0, "heading": 0.5, "speed": 0.05, "ordered-heading": 0.0,
     "ordered-speed": 0.0, "max-speed": 0.0, "length": 0.0, "tactical-diameter": 0.0,
-    "goal-x": 0.0, "goal-y": 0.0, "goal-bearing": 0.5, "goal-range": 2.0,
+    "goal-x": 0.0, "goal-y": 0.0, "goal-bearing": 0.5, "goal-range": 2.0, "turn-rate": 0.05,
     "range": 2.0, "true-bearing": 1.0, "rel-bearing": 1.0, "target-angle": 1.0, "cpa": 5.0,
     "tcpa": 0.5, "intercept-range": 5.0, "other-heading": 1.0, "other-speed": 0.05,
     "ahead-range": 5.0, "fwd-range": 5.0, "fwd-rel-bearing": 1.0, "clear-port-90": 5.0,

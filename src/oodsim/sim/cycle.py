@@ -33,7 +33,7 @@ _EMPTY_B = np.empty((0, 2))
 
 
 @kernel
-def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, beam, td, goal_x, goal_y,
+def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, beam, td, goal_x, goal_y, r,
                  kts, max_range, chart, angles, lookahead, dr_length, cutoff, grid, index, edges, vertex_segments,
                  ray_cols, zones, zgrid, zindex, zedges, zgroup, zn_groups, centers, beacons, beacon_d, beacon_f,
                  bow, out):
@@ -50,7 +50,7 @@ def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, le
     for i in range(n):
         speed[i] = u[i] / kts
         out.has_goal[i] = np.isfinite(goal_x[i])
-    clean(_ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y,
+    clean(_ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y, r,
                      out.ship))
     ids, f = geometry.contacts_kernel(x, y, heading, speed, kts, max_range, geometry.NO_PAIRS, True,
                                       x.shape[0])
@@ -131,7 +131,7 @@ def piece2(flat, lay, k, cols):
 # bool 0 has goal, 1 aground.
 
 @kernel
-def packed_cycle(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_y, sf, lf, si, li, of, lof,
+def packed_cycle(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_y, r, sf, lf, si, li, of, lof,
                  oi, loi, ob, lob):
     """cycle_kernel with its static arguments and buffers cut out of packed arrays."""
     sc, ic = piece1(sf, lf, 11), piece1(si, li, 5)
@@ -140,7 +140,7 @@ def packed_cycle(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_
                        piece2(of, lof, 1, _NC), piece2(of, lof, 2, _NSH), piece1(oi, loi, 1), piece2(of, lof, 3, _NZ),
                        piece2(oi, loi, 2, 2), piece1(ob, lob, 1), piece1(of, lof, 4))
     cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, piece1(sf, lf, 7), piece1(sf, lf, 8),
-                 piece1(sf, lf, 9), piece1(sf, lf, 10), goal_x, goal_y, sc[0], sc[1], ic[0] != 0, piece1(sf, lf, 2),
+                 piece1(sf, lf, 9), piece1(sf, lf, 10), goal_x, goal_y, r, sc[0], sc[1], ic[0] != 0, piece1(sf, lf, 2),
                  sc[2], sc[3], sc[4], piece1(sf, lf, 0), piece1(si, li, 0), piece2(sf, lf, 1, 4),
                  piece2(si, li, 1, 2), piece1(si, li, 2), ic[1] != 0, piece1(sf, lf, 3), piece1(si, li, 3),
                  piece2(sf, lf, 4, 4), piece1(si, li, 4), ic[2], piece2(sf, lf, 5, 2), piece2(sf, lf, 6, 2), ic[3],
@@ -201,7 +201,7 @@ class FusedCycle:
         """cycle_kernel on the present state; the buffers (rewritten by the next call)."""
         f = self.sim.fleet
         s = f.state
-        packed_cycle(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.goal_x, f.goal_y, self.sf,
+        packed_cycle(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.goal_x, f.goal_y, s.r, self.sf,
                      self.lf, self.si, self.li, self.of, self.lof, self.oi, self.loi, self.ob, self.lob)
         return self.out
 

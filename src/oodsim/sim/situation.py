@@ -50,7 +50,7 @@ def _angle(v):
 
 
 @njit(cache=True)
-def _ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y, out):
+def _ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y, r, out):
     for i in range(x.shape[0]):
         out[i, 0] = np.rint(x[i] / POSITION_STEP_YD) * POSITION_STEP_YD
         out[i, 1] = np.rint(y[i] / POSITION_STEP_YD) * POSITION_STEP_YD
@@ -69,6 +69,7 @@ def _ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, leng
         else:
             out[i, 9] = out[i, 10] = out[i, 11] = 0.0
             out[i, 12] = FAR
+        out[i, 13] = np.rint(r[i] * 100.0) / 100.0  # deg/s, + = swinging to starboard
     return out
 
 
@@ -144,7 +145,7 @@ class OODInputs:
         f, s = self.fleet, self.fleet.state
         if pic is None:
             num = _ship_rows(s.x, s.y, s.heading, s.u, s.ordered_heading, s.ordered_speed, f.max_speed, f.length,
-                             f.tactical_diameter, f.goal_x, f.goal_y, np.empty((len(f), len(SHIP.num_slots))))
+                             f.tactical_diameter, f.goal_x, f.goal_y, s.r, np.empty((len(f), len(SHIP.num_slots))))
             return self.ship_frame(clean(num))
         n_local = len(f)  # remote ships after ours: no OOD of ours, no goal, guessed dimensions
         n = len(pic["ids"]) - n_local
@@ -155,7 +156,7 @@ class OODInputs:
                          np.concatenate([s.ordered_speed, pic["speed"][n_local:]]),
                          pad(f.max_speed, mean(f.max_speed)), np.asarray(pic["length"], dtype=float),
                          pad(f.tactical_diameter, mean(f.tactical_diameter)), pad(f.goal_x, np.nan),
-                         pad(f.goal_y, np.nan), np.empty((len(pic["ids"]), len(SHIP.num_slots))))
+                         pad(f.goal_y, np.nan), pad(s.r, 0.0), np.empty((len(pic["ids"]), len(SHIP.num_slots))))
         return self._ship_frame(pic["ids"], list(f.classes) + ["OTHER"] * n, pad(f.ood, False).astype(bool),
                                 pad(np.isfinite(f.goal_x), False).astype(bool), clean(num))
 

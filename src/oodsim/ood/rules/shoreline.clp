@@ -55,16 +55,22 @@
   (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f))
   (assert (shore-turn (own ?o) (heading ?heading))))
 
-(deffunction shore-open-turn "Signed open-side turn (deg) for ?o at ?s kt (open-side-turn), moved to
-  the other side when it would turn her toward a contact (shore-side-clear-of-contacts,
+(deffunction shore-open-turn "Signed open-side turn (deg) for ?o at ?s kt swinging at ?rate deg/s:
+  a ship swinging to the side she is ordered to turn to, whose swing fits (swing-fits), turns on to
+  that side (open-turn-on) -- whichever rule ordered the turn; else the open-side turn (open-side-turn),
+  moved to the other side when it would turn her toward a contact (shore-side-clear-of-contacts,
   collision.clp); if that would reverse a shore turn under way (not-reversing), the open-side turn
   on the side she is turning to: a turn under way is re-evaluated on its own side, not dropped.
   (create$ turn chart-turn): chart-turn is the turn the chart alone gave when a contact moved it."
-  (?o ?heading ?ordered ?s ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
+  (?o ?heading ?ordered ?s ?rate ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
+  (bind ?dir (turn-dir ?heading ?ordered))
+  (if (and (<> ?dir 0) (swing-fits ?dir ?rate ?s ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)) then
+    (bind ?tu (open-turn-on ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+    (return (create$ ?tu ?tu)))
   (bind ?tu0 (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
   (bind ?tu (shore-side-clear-of-contacts ?o ?heading ?s ?tu0 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
   (if (not-reversing ?o ?heading ?ordered ?tu) then (create$ ?tu ?tu0)
-   else (bind ?tu (open-turn-on (turn-dir ?heading ?ordered) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+   else (bind ?tu (open-turn-on ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
         (create$ ?tu ?tu)))
 
 ;; Beyond the seed: an avoiding course that leads into shoal water (collision.clp's course-blocked)
@@ -160,16 +166,18 @@
            (shore (own ?o) (ahead-range ?a) (fwd-range ?f) (fwd-rel-bearing ?fr-rel)
                   (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v) (tactical-diameter ?td)))
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v) (tactical-diameter ?td)
+                 (turn-rate ?rate)))
   =>
-  (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
+  (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?rate ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
                              (shore-away-side ?f ?fr-rel ?lim)))
   (bind ?tu (nth$ 1 ?ot))
   (bind ?tu0 (nth$ 2 ?ot))
   ;; the shore ahead inside her advance: the whole 90 degrees at once (the rudder held over, not
   ;; eased at each 30-degree step), and stop if that turn's circle does not fit
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)) (bind ?tu0 (* (sign ?tu0) 90.0)))
-  (bind ?stop (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+  (bind ?stop (if (swing-fits (sign ?tu) ?rate ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) then -1.0
+               else (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
   (bind ?sp (shore-colreg-speed ?o ?stop ?os))
   (bind ?target (norm360 (+ ?h ?tu)))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore-open* 10))
@@ -187,3 +195,15 @@
   (test (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side)))
   =>
   (remember-shore-turn ?o ?h))
+
+(defrule shore-forget-turn
+  "An order with a heading from any other rule (COLREG, resume, zone, transit): forget the shore turn,
+   it is no longer under way.  Kept, it made a COLREG resume to the same heading an hour later look
+   like a shore turn, and not-reversing turned the carrier 90 degrees to port onto the island's NE
+   face, the side whose turn did not fit (lake seed 95, aground at t = 5,167 s)."
+  (declare (salience (- ?*select* 10)))
+  (order (ship ?o) (heading ?h&:(>= ?h 0.0)) (rules $? ?last))
+  (test (not (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side))))
+  ?m <- (shore-turn (own ?o))
+  =>
+  (retract ?m))

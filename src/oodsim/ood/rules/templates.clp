@@ -64,6 +64,7 @@
                               ; blocked by the shore (course-blocked): the shore turn outranks COLREG
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
                               ; side of an open-side turn when both circles fit or neither (away)
+  ?*shore-swing-min-rate* = 0.25 ; deg/s: a ship swinging at least this fast is in her turn (swing-fits)
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
   ?*beacon-d-from* = 340.0    ; deg true: headings from here ...
   ?*beacon-d-to* = 160.0      ; ... to here steer at beacon D in zones IV-V, else beacon F
@@ -89,7 +90,8 @@
   (slot goal-x (type FLOAT) (default 0.0))            ; yd east
   (slot goal-y (type FLOAT) (default 0.0))            ; yd north
   (slot goal-bearing (type FLOAT) (default 0.0))      ; deg true from the ship to the goal
-  (slot goal-range (type FLOAT) (default 1.0e9)))     ; yd
+  (slot goal-range (type FLOAT) (default 1.0e9))      ; yd
+  (slot turn-rate (type FLOAT) (default 0.0)))        ; deg/s, + = swinging to starboard
 
 (deftemplate contact "Another ship seen from own ship (one fact per ordered pair in range)."
   (slot own (type SYMBOL))
@@ -320,6 +322,24 @@
                  else (if (<> ?away 0) then ?away
                  else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1))))
                 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+
+;; Beyond the seed: a ship already swinging is on her circle.  turn-fits assumes she starts from a
+;; steady course (a run of half a TD before the circle); a ship turning at r deg/s at v kt is on a
+;; circle of radius R = v / r from where she is, which crosses the ray b degrees off her bow at
+;; 2 R sin b.  The oiler swinging to starboard at 0.7 deg/s for COLREG past the island's SE tip (rays
+;; 1,220 yd at 30 degrees, clear beyond) was turned back to port by the shore rules -- the point 5
+;; degrees on her starboard bow, away from it -- and her swing carried her onto it (lake seed 48); the
+;; carrier swinging at 0.55 deg/s with 1,815 yd on her 30-degree ray (turn-fits wants 1,837) likewise
+;; (seed 69).
+(deffunction swing-fits "TRUE if she swings to side ?side (+1 starboard, -1 port) at ?rate deg/s
+  (signed, at least shore-swing-min-rate) and the circle of radius ?speed / ?rate from where she is
+  fits: the 30/60/90-degree rays on that side clear shore-fit-factor * 2 R sin b."
+  (?side ?rate ?speed ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
+  (if (or (<> (sign ?rate) ?side) (< (abs ?rate) ?*shore-swing-min-rate*)) then (return FALSE))
+  (bind ?d (* ?*shore-fit-factor* 2.0 (/ (* ?speed 0.5626) (deg-rad (abs ?rate)))))
+  (if (> ?side 0)
+   then (and (>= ?s30 (* 0.5 ?d)) (>= ?s60 (* 0.866 ?d)) (>= ?s90 ?d))
+   else (and (>= ?p30 (* 0.5 ?d)) (>= ?p60 (* 0.866 ?d)) (>= ?p90 ?d))))
 
 ;; Beyond the seed: the longest ray may be a beam ray sliding past the point of land that raised
 ;; the alarm; turning to that side swings her bow across the point, and her advance carries her onto
