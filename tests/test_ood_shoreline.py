@@ -411,3 +411,19 @@ def test_a_swing_past_the_island_is_completed_not_reversed(oodsim_cmd, tmp_path,
     steps = [(h1 - h0 + 180.0) % 360.0 - 180.0 for (t0, h0), (t1, h1) in zip(hdg, hdg[1:]) if t1 <= on_course]
     assert len(steps) > 30 and min(steps) > -0.05
     assert not [e for e in orders if give_way["t"] < e["t"] < on_course and "to port" in e["why"]]
+
+
+def test_a_shore_turn_ending_into_a_pocket_is_reversed_to_the_side_that_fits(oodsim_cmd, tmp_path):
+    # lake seed 36 (scenario lake-aor-channel-west-pocket): finishing a 90-degree starboard turn into
+    # the pocket at the channel's west end, the shore 1,176 yd ahead, the oiler turns to port as soon
+    # as less than shore-turn-ending is left of her turn (the old rules waited for it to settle, t = 195 s,
+    # and she grounded at t = 427 s)
+    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-aor-channel-west-pocket")
+    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
+    orders = [e for e in events if e["kind"] == "order" and e["entity"] == "AOR-1"]
+    into, out = orders[0], orders[1]
+    assert "to starboard" in into["why"] and into["t"] < 30.0
+    assert "to port" in out["why"] and out["rules"][-1] == "shore-near-steer-open-side"
+    hdg = {float(r["t"]): float(r["heading"]) for r in tracks if r["id"] == "AOR-1"}
+    left = abs((into["heading"] - hdg[float(int(out["t"]))] + 180.0) % 360.0 - 180.0)
+    assert 5.0 < left < 15.0 and out["t"] < 190.0

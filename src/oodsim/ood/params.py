@@ -42,6 +42,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
     "shore_blocked_factor": 0.75,  # x gnct: shore ahead nearer while the avoiding course is blocked: shore outranks COLREG
     "shore_swing_min_rate": 0.25,  # deg/s: a ship swinging this fast is judged on her circle (swing-fits)
+    "shore_turn_ending": 15.0,  # deg: a shore turn with less to go may be reversed to the side that fits
     "shore_away_min_rel": 5.0,  # deg: a near shore point further off the bow picks the open side (away)
     "zone_divisor": 3.0,  # zones I-III: turn = centre relative bearing / this (seed)
     "beacon_d_from": 340.0,  # deg true: headings from here ...

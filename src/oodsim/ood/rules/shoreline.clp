@@ -60,7 +60,9 @@
   that side (open-turn-on) -- whichever rule ordered the turn; else the open-side turn (open-side-turn),
   moved to the other side when it would turn her toward a contact (shore-side-clear-of-contacts,
   collision.clp); if that would reverse a shore turn under way (not-reversing), the open-side turn
-  on the side she is turning to: a turn under way is re-evaluated on its own side, not dropped.
+  on the side she is turning to: a turn under way is re-evaluated on its own side, not dropped --
+  unless it is ending (less than shore-turn-ending to go), her turn to that side does not fit and
+  the other side's does (turn-fits).
   (create$ turn chart-turn): chart-turn is the turn the chart alone gave when a contact moved it."
   (?o ?heading ?ordered ?s ?rate ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
   (bind ?dir (turn-dir ?heading ?ordered))
@@ -69,7 +71,11 @@
     (return (create$ ?tu ?tu)))
   (bind ?tu0 (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
   (bind ?tu (shore-side-clear-of-contacts ?o ?heading ?s ?tu0 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
-  (if (not-reversing ?o ?heading ?ordered ?tu) then (create$ ?tu ?tu0)
+  (if (or (not-reversing ?o ?heading ?ordered ?tu)
+          (and (< (abs (angle-diff ?heading ?ordered)) ?*shore-turn-ending*)
+               (not (turn-fits ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+               (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
+   then (create$ ?tu ?tu0)
    else (bind ?tu (open-turn-on ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
         (create$ ?tu ?tu)))
 

@@ -65,6 +65,8 @@
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
                               ; side of an open-side turn when both circles fit or neither (away)
   ?*shore-swing-min-rate* = 0.25 ; deg/s: a ship swinging at least this fast is in her turn (swing-fits)
+  ?*shore-turn-ending* = 15.0 ; deg: a shore turn with less than this to go may be reversed to the
+                              ; side whose turn fits when hers does not
   ?*zone-divisor* = 3.0       ; zones I-III: turn = centre relative bearing / divisor (seed)
   ?*beacon-d-from* = 340.0    ; deg true: headings from here ...
   ?*beacon-d-to* = 160.0      ; ... to here steer at beacon D in zones IV-V, else beacon F
