@@ -255,7 +255,7 @@ def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
 
 # Collisions found by `oodsim eval lake` (2 h runs), kept as deterministic scenarios started a little
 # before the trouble from the run's tracks; each collided with the rules before its fix.
-COLLISION_SCENARIOS = ["lake-standon-port-turn", "lake-zone-turn-contact"]
+COLLISION_SCENARIOS = ["lake-standon-port-turn", "lake-zone-turn-contact", "lake-giveway-stale-course"]
 
 
 @pytest.mark.parametrize("scenario", COLLISION_SCENARIOS)
@@ -381,3 +381,25 @@ def test_close_quarters_starboard_to_starboard_both_turn_away_to_port(eng):
     o = by_ship(eng.decide(0.0, s, contacts(s)))
     assert o["A"].heading == pytest.approx(330.0) and o["B"].heading == pytest.approx(150.0)
     assert all(x.rules[0] == "colreg-close-quarters-detect" for x in o.values())
+
+
+def test_give_way_course_gone_stale_while_blocked_is_not_steered_across_her_bow():
+    # A gives way to B crossing from her starboard side (steer 064 to pass astern) but the shoal on
+    # her starboard side keeps her on 000 at half speed.  B then turns and comes down on A from
+    # ahead, to pass astern of her; the shoal clears.  The stale course 064 would now take A across
+    # B's bow (lake seed 107: 964 -> 9 yd, collision); she keeps her heading instead.
+    from oodsim.ood import BIG
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 3300], [0, 4950], [0, 270], [18, 12], ood=[True, False])
+    o = by_ship(eng.decide(0.0, s, contacts(s), shore=_shore_ray(0, 4, 300.0)))
+    assert o["A"].heading == pytest.approx(0.0, abs=0.1) and o["A"].speed == pytest.approx(9.0)
+    assert "colreg-course-blocked-slow" in o["A"].rules and "colreg-avoid-slow-instead" in o["A"].rules
+    s = ships(["A", "B"], [0, 1629], [0, 979], [0, 240], [9, 7.5], ood=[True, False],
+              ordered_speed=[9.0, 7.5])
+    c = contacts(s)
+    open_water = dict(ahead_range=[BIG, BIG], fwd_range=[BIG, BIG], fwd_rel_bearing=[0.0, 0.0],
+                      clear=np.full((2, 6), BIG), nearest_range=[BIG, BIG])
+    o = by_ship(eng.decide(120.0, s, c, shore=open_water))
+    assert "A" not in o or abs(starboard_turn(0.0, o["A"].heading)) < 1.0
+    enc = [f for f in eng.facts("encounter") if "(own A)" in f][0]
+    assert "colreg-give-way-course-stale" in enc and "(course 0.0)" in enc

@@ -291,6 +291,30 @@
   (modify ?e (course (norm360 (+ ?crs ?step))) (alter (+ ?a ?step))
           (rules (add-rule ?r colreg-give-way-alter-more))))
 
+(defrule colreg-give-way-course-stale
+  "The avoiding course was chosen when the encounter began; she is not on it (a shoal kept her on
+   her heading, or a shore turn had the helm) and the other has since altered: steering it now would
+   pass her closer (cpa-at, by more than cpa-danger / 8) than the heading she is on.  Keep that
+   heading instead (alter from it again only where a further turn opens the CPA,
+   colreg-give-way-alter-more).  The cruiser, kept on 301 by the shoal while the oiler she gave way
+   to turned 74 degrees and came down on her from ahead (to pass astern of her at 964 yd), turned to
+   the stale course 015 the moment the shoal cleared -- across the oiler's bow (lake seed 107,
+   collision at 9 yd; scenario lake-giveway-stale-course).  Only once the encounter is older than
+   stand-on-wait: when it begins, the turn is simply not ordered yet."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (role give-way) (action steer) (state active)
+                   (since ?since) (base-heading ?bh) (course ?crs) (speed ?s) (rules $?r))
+  (ship (id ?o) (ordered-heading ?oh&:(> (abs (angle-diff ?crs ?oh)) ?*turn-settle*)))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(>= ?tc 0.0))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (> (- ?*now* ?since) ?*stand-on-wait*))
+  (test (< (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?crs ?s))
+           (- (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?oh ?s)) (* 0.125 ?*cpa-danger*))))
+  =>
+  (modify ?e (course ?oh) (alter (max 0.0 (angle-diff ?oh ?bh)))
+          (aim "(on her heading: the turn would now pass her closer)")
+          (rules (add-rule ?r colreg-give-way-course-stale))))
+
 (defrule colreg-close-quarters-slow
   "Close quarters (CPA under cpa-danger, TCPA under tcpa-danger): turning alone cannot clear in
    time, reduce to slow-factor of the base speed as well -- if that does not bring her closer
