@@ -329,6 +329,60 @@
   =>
   (modify ?e (speed (* ?bs ?*slow-factor*)) (rules (add-rule ?r colreg-close-quarters-slow))))
 
+(deffunction stopped-cpa "Nearest approach (yd) of the contact if own ship took all way off: the
+  other's own track past a fixed point (her present range when she is opening)."
+  (?rg ?tb ?xh ?xs)
+  (bind ?r (cpa-at ?rg ?tb ?xh ?xs 0.0 0.0))
+  (if (< (nth$ 2 ?r) 0.0) then ?rg else (nth$ 1 ?r)))
+
+(defrule colreg-close-quarters-blocked-stop
+  "Rule 8 e, beyond the seed: at close quarters, her avoiding turn blocked by shoal water
+   (course-blocked), and taking all way off passes the other at least cpa-danger / 2 off and
+   cpa-danger / 4 farther than going on at the encounter's speed: stop.  Half speed only delayed her
+   on the other's track: the cruiser, shoal to starboard, kept 9 kt and her shore turn to port took
+   her into the oiler crossing ahead of her (lake seed 160, collision at 120 yd; stopped, the oiler
+   would have passed 980 yd ahead).  Not for a vessel that is herself stopped or nearly
+   (not-acting-speed): one of two ships has to keep way on."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(> ?s 0.05))
+                   (situation ~overtaken) (rules $?r))
+  (course-blocked (own ?o) (other ?c))
+  (ship (id ?o) (heading ?h))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
+           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*)))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs&:(> ?xs ?*not-acting-speed*)))
+  (test (>= (stopped-cpa ?rg ?tb ?xh ?xs) (* 0.5 ?*cpa-danger*)))
+  (test (> (stopped-cpa ?rg ?tb ?xh ?xs)
+           (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?s)) (* 0.25 ?*cpa-danger*))))
+  =>
+  (modify ?e (speed 0.0) (rules (add-rule ?r colreg-close-quarters-blocked-stop))))
+
+(defrule colreg-stopped-past-get-under-way
+  "Stopped for the other (colreg-close-quarters-blocked-stop) and she is past the CPA, opening: get
+   under way again at slow-factor of the base speed until the encounter clears (stopped, the
+   encounter of a give-way vessel clears only once the other is clear-range off)."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
+                   (base-speed ?bs) (rules $?r))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0)))
+  =>
+  (modify ?e (speed (max 1.0 (* ?bs ?*slow-factor*)))
+          (rules (add-rule ?r colreg-stopped-past-get-under-way))))
+
+(defrule colreg-both-stopped-get-under-way
+  "Both ships have taken all way off for each other (they stopped in the same cycle): neither
+   encounter would ever clear.  The one whose id sorts first gets under way again at slow-factor of
+   her base speed."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
+                   (situation ?sit) (base-speed ?bs) (rules $?r))
+  (ship (id ?o) (speed ?v&:(< ?v 0.5)))
+  (contact (own ?o) (other ?c) (other-speed ?xs&:(< ?xs 0.5)))
+  (test (< (str-compare ?o ?c) 0))
+  =>
+  (modify ?e (speed (max 1.0 (* ?bs ?*slow-factor*)))
+          (rules (add-rule ?r colreg-both-stopped-get-under-way))))
+
 (defrule colreg-base-speed-inherit
   "An encounter that began while another one (or a pending resume) had already slowed her takes
    the older one's base speed: the speed before any avoidance.  Otherwise each new encounter halved
