@@ -403,3 +403,21 @@ def test_give_way_course_gone_stale_while_blocked_is_not_steered_across_her_bow(
     assert "A" not in o or abs(starboard_turn(0.0, o["A"].heading)) < 1.0
     enc = [f for f in eng.facts("encounter") if "(own A)" in f][0]
     assert "colreg-give-way-course-stale" in enc and "(course 0.0)" in enc
+
+
+def test_close_quarters_with_the_turn_blocked_one_ship_stops_and_the_other_passes(run_summary):
+    # lake seed 160 (scenario lake-bay-blocked-stop): in the west bay the oiler's give-way turn and
+    # the cruiser's stand-on turn both lead into shoal water; at half speed each stayed on the
+    # other's track (276 yd here, a collision at 120 yd in the 2-h run).  Now the oiler takes all
+    # way off (only one of the two does), gets under way once the cruiser is past, and the two
+    # keep more than 500 yd apart.
+    s = run_summary("lake-bay-blocked-stop")
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0 and s["min_separation_yd"] > 500.0
+    events = [json.loads(line) for line in open(f"{s['out']}/events.jsonl")]
+    orders = [e for e in events if e["kind"] == "order"]
+    stops = [o for o in orders if o["rules"][-2:] == ["colreg-close-quarters-blocked-stop", "colreg-avoid-slow-instead"]]
+    assert stops and all(o["speed"] == 0.0 for o in stops)
+    assert len({o["entity"] for o in stops}) == 1
+    ship = stops[0]["entity"]
+    assert any(o["entity"] == ship and "colreg-stopped-past-get-under-way" in o["rules"] and o["speed"] > 0.0
+               and o["t"] > stops[0]["t"] for o in orders)

@@ -342,7 +342,8 @@
    on the other's track: the cruiser, shoal to starboard, kept 9 kt and her shore turn to port took
    her into the oiler crossing ahead of her (lake seed 160, collision at 120 yd; stopped, the oiler
    would have passed 980 yd ahead).  Not for a vessel that is herself stopped or nearly
-   (not-acting-speed): one of two ships has to keep way on."
+   (not-acting-speed), nor when the other (in the same engine) has already stopped for her: one of
+   the two has to keep way on (both stopped in the same cycle 4,344 yd apart)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(> ?s 0.05))
                    (situation ~overtaken) (rules $?r))
@@ -351,6 +352,7 @@
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
            (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*)))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs&:(> ?xs ?*not-acting-speed*)))
+  (not (encounter (own ?c) (other ?o) (state active) (speed ?z&:(< ?z 0.05))))
   (test (>= (stopped-cpa ?rg ?tb ?xh ?xs) (* 0.5 ?*cpa-danger*)))
   (test (> (stopped-cpa ?rg ?tb ?xh ?xs)
            (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?s)) (* 0.25 ?*cpa-danger*))))
