@@ -335,9 +335,27 @@
   (bind ?r (cpa-at ?rg ?tb ?xh ?xs 0.0 0.0))
   (if (< (nth$ 2 ?r) 0.0) then ?rg else (nth$ 1 ?r)))
 
+(deffunction close-quarters-at "TRUE if a (cpa tcpa) pair is close quarters: CPA under cpa-danger,
+  TCPA in [0, tcpa-danger)."
+  (?r)
+  (and (< (nth$ 1 ?r) ?*cpa-danger*) (>= (nth$ 2 ?r) 0.0) (< (nth$ 2 ?r) ?*tcpa-danger*)))
+
+(deffunction stopping-cpa "Nearest approach (yd) of the contact while own ship, heading ?h at ?v kt,
+  takes all way off: the smaller of stopped-cpa from where she is and from where her head reach
+  leaves her, taken as ?v kt for tcpa-danger / 4 s (the oiler needs 342 s and 582 yd to stop from
+  6 kt; the cruiser 44 s from 9 kt).  Stopping in a few seconds, as stopped-cpa alone assumes, let
+  the oiler slide on into the cruiser's path (lake seed 101, collision after 2 h)."
+  (?rg ?tb ?xh ?xs ?h ?v)
+  (bind ?hr (* ?v ?*kt-yds* 0.25 ?*tcpa-danger*))
+  (bind ?dx (- (* ?rg (sin (deg-rad ?tb))) (* ?hr (sin (deg-rad ?h)))))
+  (bind ?dy (- (* ?rg (cos (deg-rad ?tb))) (* ?hr (cos (deg-rad ?h)))))
+  (bind ?rg2 (sqrt (+ (* ?dx ?dx) (* ?dy ?dy))))
+  (bind ?tb2 (if (> ?rg2 1.0e-6) then (norm360 (rad-deg (atan2 ?dx ?dy))) else 0.0))
+  (min (stopped-cpa ?rg ?tb ?xh ?xs) (stopped-cpa ?rg2 ?tb2 ?xh ?xs)))
+
 (defrule colreg-close-quarters-blocked-stop
   "Rule 8 e, beyond the seed: at close quarters, her avoiding turn blocked by shoal water
-   (course-blocked), and taking all way off passes the other at least cpa-danger / 2 off and
+   (course-blocked), and taking all way off (stopping-cpa) passes the other at least cpa-danger / 2 off and
    cpa-danger / 4 farther than going on at the encounter's speed: stop.  Half speed only delayed her
    on the other's track: the cruiser, shoal to starboard, kept 9 kt and her shore turn to port took
    her into the oiler crossing ahead of her (lake seed 160, collision at 120 yd; stopped, the oiler
@@ -348,13 +366,13 @@
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(> ?s 0.05))
                    (situation ~overtaken) (rules $?r))
   (course-blocked (own ?o) (other ?c))
-  (ship (id ?o) (heading ?h))
+  (ship (id ?o) (heading ?h) (speed ?v))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
            (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-danger*)))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs&:(> ?xs ?*not-acting-speed*)))
   (not (encounter (own ?c) (other ?o) (state active) (speed ?z&:(< ?z 0.05))))
-  (test (>= (stopped-cpa ?rg ?tb ?xh ?xs) (* 0.5 ?*cpa-danger*)))
-  (test (> (stopped-cpa ?rg ?tb ?xh ?xs)
+  (test (>= (stopping-cpa ?rg ?tb ?xh ?xs ?h ?v) (* 0.5 ?*cpa-danger*)))
+  (test (> (stopping-cpa ?rg ?tb ?xh ?xs ?h ?v)
            (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?s)) (* 0.25 ?*cpa-danger*))))
   =>
   (modify ?e (speed 0.0) (rules (add-rule ?r colreg-close-quarters-blocked-stop))))
@@ -362,11 +380,16 @@
 (defrule colreg-stopped-past-get-under-way
   "Stopped for the other (colreg-close-quarters-blocked-stop) and she is past the CPA, opening: get
    under way again at slow-factor of the base speed until the encounter clears (stopped, the
-   encounter of a give-way vessel clears only once the other is clear-range off)."
+   encounter of a give-way vessel clears only once the other is clear-range off) -- only when at
+   that speed on her heading the two would not be at close quarters again (close-quarters-at): on
+   a course parallel to the other's she stopped and went on every minute (lake seed 101)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
                    (base-speed ?bs) (rules $?r))
-  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0)))
+  (ship (id ?o) (heading ?h))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0))
+           (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
+  (test (not (close-quarters-at (cpa-at ?rg ?tb ?xh ?xs ?h (max 1.0 (* ?bs ?*slow-factor*))))))
   =>
   (modify ?e (speed (max 1.0 (* ?bs ?*slow-factor*)))
           (rules (add-rule ?r colreg-stopped-past-get-under-way))))
