@@ -302,11 +302,14 @@ def test_stand_on_with_the_turn_blocked_does_not_slow_into_the_give_way_vessels_
     o = eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_stbd_60(300.0))
     assert all(x.speed < 0.0 or x.speed >= 15.0 for x in o)
     assert "(action steer)" in eng.facts("encounter")[0] and "(speed 15.0)" in eng.facts("encounter")[0]
-    # with B passing closer astern (283 yd) slowing opens the CPA (B passes ahead): she slows
+    # with B passing closer astern (283 yd, close quarters) slowing opens the CPA (B passes ahead):
+    # she slows -- and, her turn blocked at close quarters, takes all way off
+    # (colreg-close-quarters-blocked-stop: stopped, B passes 2,000 yd ahead)
     eng = OODEngine("lake")
     s = ships(["A", "B"], [0, -2400], [0, 2000], [0, 90], [15, 15], ood=[True, False])
     o = eng.decide(0.0, s, contacts(s), shore=_shore_stbd_60(300.0))
-    assert o[0].speed == pytest.approx(7.5) and "colreg-course-blocked-slow" in o[0].rules
+    assert o[0].speed == pytest.approx(0.0) and "colreg-course-blocked-slow" in o[0].rules
+    assert "colreg-close-quarters-blocked-stop" in o[0].rules
 
 
 def test_a_second_encounter_keeps_the_speed_before_any_avoidance():
