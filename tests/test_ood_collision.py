@@ -308,7 +308,7 @@ def test_stand_on_with_the_turn_blocked_does_not_slow_into_the_give_way_vessels_
     eng = OODEngine("lake")
     s = ships(["A", "B"], [0, -2400], [0, 2000], [0, 90], [15, 15], ood=[True, False])
     o = eng.decide(0.0, s, contacts(s), shore=_shore_stbd_60(300.0))
-    assert o[0].speed == pytest.approx(0.0) and "colreg-course-blocked-slow" in o[0].rules
+    assert o[0].speed == pytest.approx(0.0) and "colreg-avoid-slow-instead" in o[0].rules
     assert "colreg-close-quarters-blocked-stop" in o[0].rules
 
 
