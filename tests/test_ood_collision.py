@@ -255,7 +255,7 @@ def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
 
 # Collisions found by `oodsim eval lake` (2 h runs), kept as deterministic scenarios started a little
 # before the trouble from the run's tracks; each collided with the rules before its fix.
-COLLISION_SCENARIOS = ["lake-standon-port-turn", "lake-zone-turn-contact"]
+COLLISION_SCENARIOS = ["lake-standon-port-turn", "lake-zone-turn-contact", "lake-giveway-stale-course"]
 
 
 @pytest.mark.parametrize("scenario", COLLISION_SCENARIOS)
@@ -302,11 +302,14 @@ def test_stand_on_with_the_turn_blocked_does_not_slow_into_the_give_way_vessels_
     o = eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_stbd_60(300.0))
     assert all(x.speed < 0.0 or x.speed >= 15.0 for x in o)
     assert "(action steer)" in eng.facts("encounter")[0] and "(speed 15.0)" in eng.facts("encounter")[0]
-    # with B passing closer astern (283 yd) slowing opens the CPA (B passes ahead): she slows
+    # with B passing closer astern (283 yd, close quarters) slowing opens the CPA (B passes ahead):
+    # she slows -- and, her turn blocked at close quarters, takes all way off
+    # (colreg-close-quarters-blocked-stop: stopped, B passes 2,000 yd ahead)
     eng = OODEngine("lake")
     s = ships(["A", "B"], [0, -2400], [0, 2000], [0, 90], [15, 15], ood=[True, False])
     o = eng.decide(0.0, s, contacts(s), shore=_shore_stbd_60(300.0))
-    assert o[0].speed == pytest.approx(7.5) and "colreg-course-blocked-slow" in o[0].rules
+    assert o[0].speed == pytest.approx(0.0) and "colreg-avoid-slow-instead" in o[0].rules
+    assert "colreg-close-quarters-blocked-stop" in o[0].rules
 
 
 def test_a_second_encounter_keeps_the_speed_before_any_avoidance():
@@ -381,3 +384,43 @@ def test_close_quarters_starboard_to_starboard_both_turn_away_to_port(eng):
     o = by_ship(eng.decide(0.0, s, contacts(s)))
     assert o["A"].heading == pytest.approx(330.0) and o["B"].heading == pytest.approx(150.0)
     assert all(x.rules[0] == "colreg-close-quarters-detect" for x in o.values())
+
+
+def test_give_way_course_gone_stale_while_blocked_is_not_steered_across_her_bow():
+    # A gives way to B crossing from her starboard side (steer 064 to pass astern) but the shoal on
+    # her starboard side keeps her on 000 at half speed.  B then turns and comes down on A from
+    # ahead, to pass astern of her; the shoal clears.  The stale course 064 would now take A across
+    # B's bow (lake seed 107: 964 -> 9 yd, collision); she keeps her heading instead.
+    from oodsim.ood import BIG
+    eng = OODEngine("lake")
+    s = ships(["A", "B"], [0, 3300], [0, 4950], [0, 270], [18, 12], ood=[True, False])
+    o = by_ship(eng.decide(0.0, s, contacts(s), shore=_shore_ray(0, 4, 300.0)))
+    assert o["A"].heading == pytest.approx(0.0, abs=0.1) and o["A"].speed == pytest.approx(9.0)
+    assert "colreg-course-blocked-slow" in o["A"].rules and "colreg-avoid-slow-instead" in o["A"].rules
+    s = ships(["A", "B"], [0, 1629], [0, 979], [0, 240], [9, 7.5], ood=[True, False],
+              ordered_speed=[9.0, 7.5])
+    c = contacts(s)
+    open_water = dict(ahead_range=[BIG, BIG], fwd_range=[BIG, BIG], fwd_rel_bearing=[0.0, 0.0],
+                      clear=np.full((2, 6), BIG), nearest_range=[BIG, BIG])
+    o = by_ship(eng.decide(120.0, s, c, shore=open_water))
+    assert "A" not in o or abs(starboard_turn(0.0, o["A"].heading)) < 1.0
+    enc = [f for f in eng.facts("encounter") if "(own A)" in f][0]
+    assert "colreg-give-way-course-stale" in enc and "(course 0.0)" in enc
+
+
+def test_close_quarters_with_the_turn_blocked_one_ship_stops_and_the_other_passes(run_summary):
+    # lake seed 160 (scenario lake-bay-blocked-stop): in the west bay the oiler's give-way turn and
+    # the cruiser's stand-on turn both lead into shoal water; at half speed each stayed on the
+    # other's track (276 yd here, a collision at 120 yd in the 2-h run).  Now the oiler takes all
+    # way off (only one of the two does), gets under way once the cruiser is past, and the two
+    # keep more than 500 yd apart.
+    s = run_summary("lake-bay-blocked-stop")
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0 and s["min_separation_yd"] > 500.0
+    events = [json.loads(line) for line in open(f"{s['out']}/events.jsonl")]
+    orders = [e for e in events if e["kind"] == "order"]
+    stops = [o for o in orders if o["rules"][-2:] == ["colreg-close-quarters-blocked-stop", "colreg-avoid-slow-instead"]]
+    assert stops and all(o["speed"] == 0.0 for o in stops)
+    assert len({o["entity"] for o in stops}) == 1
+    ship = stops[0]["entity"]
+    assert any(o["entity"] == ship and "colreg-stopped-past-get-under-way" in o["rules"] and o["speed"] > 0.0
+               and o["t"] > stops[0]["t"] for o in orders)
