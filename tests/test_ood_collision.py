@@ -157,8 +157,9 @@ def test_stand_on_gives_the_give_way_vessel_time_to_act():
     eng = OODEngine("open", params={"tcpa_stand_on": 900.0})
     s = ships(["A", "B"], [0, -5000], [0, 5000], [0, 90], [15, 15], ood=[True, False])
     assert eng.decide(0.0, s, contacts(s)) == []
-    assert eng.decide(30.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 1.0}) == []  # still waiting
-    late = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
+    # (TCPA runs down with the clock: a changed fact is what wakes the rules)
+    assert eng.decide(30.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 30.0}) == []  # still waiting
+    late = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 90.0})
     assert [o.ship for o in late] == ["A"] and "colreg-stand-on-act-starboard" in late[0].rules
 
 
@@ -238,7 +239,7 @@ def test_no_further_turn_away_once_the_other_is_abaft_the_beam():
         eng = OODEngine("open", params={"tcpa_stand_on": 900.0})
         s = ships(["A", "B"], [0, -5000], [0, 5000], [0, 90], [15, 15], ood=[True, False])
         assert eng.decide(0.0, s, contacts(s)) == []
-        act = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 2.0})
+        act = eng.decide(90.0, s, {**contacts(s), "tcpa": contacts(s)["tcpa"] - 90.0})
         assert act[0].heading == pytest.approx(60.0) and "colreg-stand-on-act-starboard" in act[0].rules
         tb = np.radians(60.0 + rel)  # B at this relative bearing, 3,500 yd, still closing
         s = ships(["A", "B"], [0, 3500 * np.sin(tb)], [0, 3500 * np.cos(tb)], [60, xh], [15, 15],
@@ -299,7 +300,7 @@ def test_stand_on_with_the_turn_blocked_does_not_slow_into_the_give_way_vessels_
     s = ships(["A", "B"], [0, -2400], [0, 1200], [0, 90], [15, 15], ood=[True, False])
     c = contacts(s)
     assert eng.decide(0.0, s, c, shore=_shore_stbd_60(300.0)) == []
-    o = eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_stbd_60(300.0))
+    o = eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 61.0}, shore=_shore_stbd_60(300.0))
     assert all(x.speed < 0.0 or x.speed >= 15.0 for x in o)
     assert "(action steer)" in eng.facts("encounter")[0] and "(speed 15.0)" in eng.facts("encounter")[0]
     # with B passing closer astern (283 yd, close quarters) slowing opens the CPA (B passes ahead):
@@ -369,7 +370,7 @@ def test_overtaking_with_the_turn_blocked_drops_back_and_the_overtaken_vessel_ke
     s = ships(["A", "B"], [0, 150], [0, 2200], [0, 0], [18, 8], ood=[False, True])
     c = contacts(s)
     assert eng.decide(0.0, s, c, shore=_shore_ray(1, 4, 1800.0)) == []
-    assert eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 2.0}, shore=_shore_ray(1, 4, 1800.0)) == []
+    assert eng.decide(61.0, s, {**c, "tcpa": c["tcpa"] - 61.0}, shore=_shore_ray(1, 4, 1800.0)) == []
     enc = eng.facts("encounter")[0]
     assert "(situation overtaken)" in enc and "(action steer)" in enc and "(speed 8.0)" in enc
 
