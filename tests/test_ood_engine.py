@@ -179,7 +179,7 @@ def test_ship_positions_no_rule_reads_are_rewritten_only_far_apart(tmp_path):
     # once a loaded rule reads x, positions are written to their resolution again
     s = ships(["A", "B"], [0, 50000], [0, 0], [0, 0], [15, 15])
     eng = OODEngine("open")
-    assert not eng.positions_read
+    assert not eng.positions_tracked
     eng.decide(0.0, s, contacts(s))
     s["y"] = s["y"] + 100.0
     eng.decide(0.1, s, contacts(s))
@@ -192,5 +192,6 @@ def test_ship_positions_no_rule_reads_are_rewritten_only_far_apart(tmp_path):
     eng.load(p)
     s["y"] = s["y"] + 100.0
     orders = eng.decide(0.3, s, contacts(s))
-    assert eng.positions_read and _slot(eng, "ship", "A", "y") == 700.0
+    assert eng.positions_tracked and _slot(eng, "ship", "A", "y") == 700.0
     assert {o.ship for o in orders if o.heading == 90.0} == {"A", "B"}
+    assert OODEngine("open", resolution=0.0).positions_tracked  # 0 = every slot exact: positions too

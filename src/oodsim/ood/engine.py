@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import UserError
 from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
                     changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
-from .native import NumberWriter
+from .native import FactWriter
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
@@ -254,9 +254,9 @@ class _FactTable:
         self.mod = _lib.CreateFactModifier(eng._cenv, _ffi.NULL) if eng._fast else None
         self.builder = _lib.CreateFactBuilder(eng._cenv, layout.template.encode()) if eng._fast else None
         self.key_b = [k.encode() for k in self.key_slots]
-        # numbers-only cycles (the usual change) are written by one compiled call (ood/native.py)
-        self.writer = NumberWriter(eng._cenv, self.mod, self.builder, self.key_b + self.sym_b, self.num_b) \
-            if eng._fast and NumberWriter.available else None
+        # numbers-only cycles (the usual change) and new facts: one compiled call each (ood/native.py)
+        self.writer = FactWriter(eng._cenv, self.mod, self.builder, self.key_b + self.sym_b, self.num_b) \
+            if eng._fast and FactWriter.available else None
         self.clear()
 
     def clear(self):
@@ -492,6 +492,7 @@ class OODEngine:
         self.params = merge_params(params)
         self.resolution = merge_resolution(resolution)
         self.range_resolution = merge_range_resolution(resolution)
+        self._positions_given = isinstance(resolution, (int, float)) or bool({"x", "y"} & set(resolution or {}))
         self.env = clips.Environment()
         self._cap = _Capture()
         self.env.add_router(self._cap)
@@ -534,7 +535,7 @@ class OODEngine:
         self._cells = np.empty(1024, dtype=np.int64)  # changed_cells4's output, grown as needed
         self._sync_key = None  # last cycle's frames, tables' `last` arrays and changed_cells4 arguments
         changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
-        NumberWriter.load()
+        FactWriter.load()
         self._tune_unread_positions()
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
@@ -688,17 +689,18 @@ class OODEngine:
         return orders
 
     def _tune_unread_positions(self) -> None:
-        """Ship x/y deadband: the resolution's when a loaded rule or function reads a position, else
-        UNREAD_POSITION_YD.  A ship fact rewritten for a 25-yd move re-fires every rule that matches
-        it (transit-goal-steer's intent and the choice among intents): a sixth of a big fleet's cycle."""
+        """Ship x/y deadband: the resolution's when a loaded rule or function reads a position or the
+        caller gave x/y a resolution (or one number for all), else UNREAD_POSITION_YD.  A ship fact
+        rewritten for a 25-yd move re-fires every rule that matches it (transit-goal-steer's intent
+        and the choice among intents): a fifth of a 1,000-ship fleet's CPU time."""
         text = "\n".join(str(c) for c in itertools.chain(self.env.rules(), self.env.functions()))
-        read = _READS_POSITION.search(text) is not None
+        read = self._positions_given or _READS_POSITION.search(text) is not None
         tab = self._ships
         for slot in ("x", "y"):
             c = tab.num_slots.index(slot)
             tab.tol[0, c] = self.resolution.get(slot, 0.0) if read else max(UNREAD_POSITION_YD,
                                                                                self.resolution.get(slot, 0.0))
-        self.positions_read = read
+        self.positions_tracked = read  # x/y written to their resolution
 
     def run_rules(self) -> int:
         """Run the agenda to the end (CLIPS `run`); returns the rules fired."""

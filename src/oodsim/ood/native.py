@@ -2,11 +2,11 @@
 
 A decision cycle of a big fleet rewrites a few hundred facts.  Done from Python, each changed
 slot costs two cffi crossings (CreateFloat, FMPutSlot) and each fact two more (FMSetFact,
-FMModify), plus the loop around them.  `write_numbers` makes the same calls from one numba kernel:
+FMModify), plus the loop around them.  `FactWriter.write` makes the same calls from one numba kernel:
 the C functions are reached through their addresses (looked up in the library clipspy has loaded),
 so the compiled kernel can be cached on disk (no address is baked into it).  CLIPS 6.4 API:
 `FactModifierError FMSetFact(FactModifier *, Fact *)`, `PutSlotError FMPutSlotFloat(FactModifier *, const char *,
-double)`, `Fact *FMModify(FactModifier *)`; `assert_rows` likewise asserts a table's new facts
+double)`, `Fact *FMModify(FactModifier *)`; `FactWriter.assert_rows` likewise asserts new facts
 through `FBPutSlotCLIPSLexeme`, `FBPutSlotFloat` and `FBAssert` (symbols made once and retained)
 (clips.h, Advanced Programming Guide sections 4.5-4.6).
 """
@@ -37,6 +37,7 @@ def _so():
         _SO.RetainLexeme.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
         _SO.RetainLexeme.restype = None
     return _SO
+
 
 _I64 = ir.IntType(64)
 
@@ -125,7 +126,7 @@ def address(cdata) -> int:
     return int(_ffi.cast("intptr_t", cdata))
 
 
-class NumberWriter:
+class FactWriter:
     """Writes the numeric slots of one template's facts from changed cells (see `write`), and
     asserts its new facts (`assert_rows`)."""
 
