@@ -143,6 +143,18 @@ def test_runtime_error_in_a_user_rule_is_a_user_error(tmp_path):
         OODEngine("open", builtin=False, extra_rule_files=[p]).decide(0.0, meeting())
 
 
+def test_rules_that_never_settle_are_a_user_error_not_a_hang(tmp_path, monkeypatch):
+    # two user rules undoing each other's work (as colreg-course-blocked-slow and a get-under-way rule
+    # once did): the cycle stops at MAX_FIRINGS_PER_CYCLE with an error naming the time
+    monkeypatch.setattr("oodsim.ood.engine.MAX_FIRINGS_PER_CYCLE", 5000)
+    p = write(tmp_path, '(deftemplate user-flag (slot on))\n(deffacts user-start (user-flag (on no)))\n'
+                        '(defrule user-flag-up ?f <- (user-flag (on no)) => (modify ?f (on yes)))\n'
+                        '(defrule user-flag-down ?f <- (user-flag (on yes)) => (modify ?f (on no)))\n')
+    eng = OODEngine("open", extra_rule_files=[p])
+    with pytest.raises(UserError, match=r"did not settle at t=2 s: 5,000 firings"):
+        eng.decide(2.0, meeting(), contacts(meeting()))
+
+
 def test_bad_entity_id_is_a_user_error():
     with pytest.raises(UserError, match="entity id"):
         OODEngine("open").decide(0.0, ships(["CG 52"], [0], [0], [0], [10]))

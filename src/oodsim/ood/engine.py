@@ -72,6 +72,7 @@ _PROBLEM_RE = re.compile(r"\[([A-Z]+[0-9]+)\]\s+(.*?), Line (\d+):\s+(.*?)(?:\n\
 # A rule or function reads a position when it names slot x or y in a pattern, `?f:x`, or calls
 # fact-slot-value (any slot: counted as a read).  No built-in rule does.
 _READS_POSITION = re.compile(r"\((?:x|y)[\s)]|\?[\w-]+:(?:x|y)\b|fact-slot-value")
+MAX_FIRINGS_PER_CYCLE = 1_000_000  # more in one decision cycle: the rules loop (a clear error, not a hang)
 UNREAD_POSITION_YD = 500.0  # ship x/y that no loaded rule reads are rewritten only this far apart
 _HEADING_EPS = 0.05  # deg: an order within this of the ordered heading does not change it
 _SPEED_EPS = 0.005  # kt
@@ -679,6 +680,9 @@ class OODEngine:
             text = " ".join("".join(self._cap.errors).split())
             self._cap.errors.clear()
             raise UserError(f"CLIPS error while running the rules at t={t:g} s: {text}")
+        if fired >= MAX_FIRINGS_PER_CYCLE:
+            raise UserError(f"the rules did not settle at t={t:g} s: {fired:,} firings in one decision cycle "
+                            "(two rules undoing each other's work?)")
         self.cycles += 1
         self.last_firings = fired
         self.rule_firings += fired
@@ -703,8 +707,8 @@ class OODEngine:
         self.positions_tracked = read  # x/y written to their resolution
 
     def run_rules(self) -> int:
-        """Run the agenda to the end (CLIPS `run`); returns the rules fired."""
-        return _lib.Run(self._cenv, -1) if self._fast else self.env.run()
+        """Run the agenda to the end (CLIPS `run`, at most MAX_FIRINGS_PER_CYCLE); returns the rules fired."""
+        return _lib.Run(self._cenv, MAX_FIRINGS_PER_CYCLE) if self._fast else self.env.run(MAX_FIRINGS_PER_CYCLE)
 
     def _set_now(self, t: float) -> None:
         """?*now* = t (the global looked up again after anything but a decision cycle touched CLIPS:

@@ -400,7 +400,7 @@
    a course parallel to the other's she stopped and went on every minute (lake seed 101)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
-                   (base-speed ?bs) (rules $?r))
+                   (base-speed ?bs) (rules $?r&:(member$ colreg-close-quarters-blocked-stop ?r)))
   (ship (id ?o) (heading ?h))
   (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
@@ -567,6 +567,8 @@
   (ship (id ?o) (heading ?h))
   (contact (own ?o) (other ?c) (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
   (test (> ?s (+ (blocked-speed ?sit ?bs ?xs) 0.05)))
+  (test (not (member$ colreg-stopped-past-get-under-way ?r)))  ; (under way again after her stop:
+  (test (not (member$ colreg-both-stopped-get-under-way ?r)))  ;  slowing her again looped, seed 24)
   (test (or (eq ?sit overtaking) (slow-helps ?rg ?tb ?xh ?xs ?h ?bs)))
   =>
   (modify ?e (speed (blocked-speed ?sit ?bs ?xs)) (rules (add-rule ?r colreg-course-blocked-slow))))
