@@ -437,10 +437,12 @@
 (defrule colreg-slow-share
   "One avoiding speed per ship: every avoiding encounter of hers takes the slowest.  With one
    encounter slowed and another not, the two intents (ranked by CPA) swapped the order between
-   full and half speed every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes)."
+   full and half speed every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes).  A stop
+   (colreg-close-quarters-blocked-stop) is not shared: its get-under-way and the sharing undid each
+   other without end (lake seeds 38, 52)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (action steer) (state active) (speed ?s) (rules $?r))
-  (encounter (own ?o) (action steer) (state active) (speed ?s0&:(< ?s0 (- ?s 0.05))))
+  (encounter (own ?o) (action steer) (state active) (speed ?s0&:(and (>= ?s0 0.05) (< ?s0 (- ?s 0.05)))))
   =>
   (modify ?e (speed ?s0) (rules (add-rule ?r colreg-slow-share))))
 
