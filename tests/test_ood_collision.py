@@ -425,3 +425,20 @@ def test_close_quarters_with_the_turn_blocked_one_ship_stops_and_the_other_passe
     ship = stops[0]["entity"]
     assert any(o["entity"] == ship and "colreg-stopped-past-get-under-way" in o["rules"] and o["speed"] > 0.0
                and o["t"] > stops[0]["t"] for o in orders)
+
+
+def test_risk_stays_while_the_contact_is_at_risk_and_goes_when_it_is_not():
+    # the risk fact is not re-made at every update of the contact's numbers (it was, with logical
+    # support: a fifth of a big fleet's rule firings); it goes once the CPA opens past cpa-risk
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 0], [-5000, 5000], [0, 180], [15, 15])
+    c = contacts(s)
+    eng.decide(0.0, s, c)
+    risks = [f for f in eng.env.facts() if f.template.name == "risk"]
+    assert len(risks) == 2
+    first = {f.index for f in risks}
+    for k in range(1, 4):  # closing: range and TCPA move every cycle
+        eng.decide(float(k), s, {**c, "range": c["range"] - 100.0 * k, "tcpa": c["tcpa"] - 10.0 * k})
+    assert {f.index for f in eng.env.facts() if f.template.name == "risk"} == first
+    eng.decide(5.0, s, {**c, "cpa": c["cpa"] * 0 + 2500.0})
+    assert not [f for f in eng.env.facts() if f.template.name == "risk"]
