@@ -192,3 +192,32 @@ def test_publisher_send_check_matches_the_annex_e_reference():
         x, y = x + speed * units.KNOT_IN_YDS * 0.5 * np.sin(crs), y + speed * units.KNOT_IN_YDS * 0.5 * np.cos(crs)
         heading, speed = (heading + rate * 0.5) % 360.0, speed + accel * 0.5
     assert 0 < due_total < 29 * n  # some due, not all
+
+
+def test_remote_ships_join_the_picture_and_the_contact_facts_as_their_tracks_change():
+    """While the receiver's tracks stay the same the picture keeps its id list (the fact tables need no
+    re-key); a ship whose track appears is in the next cycle's picture, contacts and CLIPS facts."""
+    from oodsim.benchmark.traffic import traffic_scenario
+    from oodsim.sim.simulation import SimOptions, Simulation
+
+    sim = Simulation(traffic_scenario(80, seed=2, duration=10.0), SimOptions(physics_hz=10, decision_hz=10))
+    rx = Receiver(FRAME, site=1, application=1, sock=Sink())
+    x0, y0 = float(sim.fleet.state.x[0]), float(sim.fleet.state.y[0])
+    rx.feed(_pdu(7, 1, (x0 + 2000.0, y0)), 0.0)
+
+    def cycle():
+        sim.remote = rx.snapshot(sim.t)
+        sim.step()
+        pic, n = sim.surface_picture()
+        con = sim.last_contacts
+        return pic, n, {pic["ids"][j] for i, j in zip(con.own.tolist(), con.other.tolist()) if i == 0}
+
+    pic1, n1, seen = cycle()
+    assert n1 == 1 and pic1["ids"][-1] == "CG-1" and "CG-1" in seen
+    pic2, _, _ = cycle()
+    assert pic2["ids"] is pic1["ids"]
+    rx.feed(_pdu(7, 2, (x0 - 1500.0, y0)), sim.t)
+    pic3, n3, seen = cycle()
+    assert n3 == 2 and pic3["ids"][-2:] == ["CG-1", "CG-2"] and {"CG-1", "CG-2"} <= seen
+    facts = sim.engine.facts("contact")
+    assert any("S00000" in f and "CG-2" in f for f in facts)

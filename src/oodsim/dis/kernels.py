@@ -192,6 +192,8 @@ def dead_reckon_local(t, slots, num, drm_of, c0_of, origin, r_enu, ned, out):
 
 @kernel
 def _norm360(deg):
+    if 0.0 < deg < 360.0:  # (the float modulo costs ~35 ns)
+        return deg
     out = deg % 360.0
     return 0.0 if out >= 360.0 else out
 

@@ -90,6 +90,9 @@ class RemoteTracks:
     course: np.ndarray = field(default_factory=lambda: np.zeros(0))  # deg true
     climb: np.ndarray = field(default_factory=lambda: np.zeros(0))  # kts up
     age: np.ndarray = field(default_factory=lambda: np.zeros(0))  # s since the last PDU
+    # the same object in every snapshot while the set of tracks and their strings stay the same (so a
+    # caller may keep what it derived from ids and classes)
+    view: object = field(default=None, repr=False, compare=False)
 
     def __len__(self):
         return len(self.ids)
@@ -310,7 +313,7 @@ class Receiver:
         return RemoteTracks(
             ids=list(view.ids), keys=list(view.keys), markings=list(view.markings), classes=list(view.classes),
             force=view.force.copy(), x=x, y=y, z=z, heading=heading, pitch=pitch, roll=roll, speed=speed,
-            course=course, climb=climb, age=age)
+            course=course, climb=climb, age=age, view=view)
 
     def entity_id_of(self, our_view_id: str) -> EntityId | None:
         """The DIS entity id behind a remote id/marking (for Fire/Detonation targets)."""

@@ -58,15 +58,21 @@ def _clip(x, lo, hi):
 
 @njit(cache=True)
 def _norm360(deg):
-    """Degrees to [0, 360) (as units.norm360)."""
+    """Degrees to [0, 360) (as units.norm360); a value already inside skips the float modulo (~35 ns)."""
+    if 0.0 < deg < 360.0:
+        return deg
     out = deg % 360.0
     return 0.0 if out >= 360.0 else out
 
 
 @njit(cache=True)
 def _norm180(deg):
-    """Degrees to [-180, 180): the signed short-way difference (as units.norm180)."""
-    return (deg + 180.0) % 360.0 - 180.0
+    """Degrees to [-180, 180): the signed short-way difference (as units.norm180; the same bits,
+    without the float modulo when deg + 180 is inside (0, 360))."""
+    t = deg + 180.0
+    if 0.0 < t < 360.0:
+        return t - 180.0
+    return t % 360.0 - 180.0
 
 
 @njit(cache=True)

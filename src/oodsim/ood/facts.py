@@ -129,8 +129,9 @@ def _changed_into(num, last, tol, angle, out, m):
     for r in range(n):
         for c in range(k):
             d = num[r, c] - last[r, c]
-            if angle[c]:
-                d = (d + 180.0) % 360.0 - 180.0
+            if angle[c]:  # (d + 180) % 360 - 180, without the modulo when d + 180 is in (0, 360)
+                d += 180.0
+                d = (d if 0.0 < d < 360.0 else d % 360.0) - 180.0
             if abs(d) > tol[0, c] + tol[1, c] * abs(num[r, 0]):
                 out[m] = r * k + c
                 last[r, c] = num[r, c]

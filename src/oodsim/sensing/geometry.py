@@ -38,6 +38,9 @@ RAD = math.pi / 180.0  # and radians()
 _FAR = 2.0 ** 40  # cell indices are clamped to +-_FAR before int conversion (points absurdly far away)
 
 kernel = njit(cache=True, error_model="numpy")  # error_model: IEEE inf/nan on division, as numpy
+# per-row helpers of the big loops, inlined into their callers: a call passing arrays costs their
+# reference counting (~100 ns with eight arrays), more than a row's arithmetic
+row_kernel = njit(cache=True, error_model="numpy", inline="always")
 
 DENSE_SHIPS = 64  # contacts: up to this many ships every pair is tested in the kernel; above, a cKDTree finds them
 DENSE_HULLS = 32  # the same for hull overlaps (whose pair radius, two hull radii, is small)
@@ -738,7 +741,7 @@ def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense, n_own):
     return ids, f
 
 
-@kernel
+@row_kernel
 def _place(i, j, head, ids, n_own):
     """Rows (i, j) and (j, i) at the write heads of ships i and j (each only if that ship is < n_own)."""
     if i < n_own:
@@ -765,7 +768,7 @@ def _counting_sort(key, n, order):
     return out
 
 
-@kernel
+@row_kernel
 def _contact_row(k, o, t, f, x, y, heading, hx, hy, v, kts):
     """Row k: own ship o, contact t (hx, hy heading vectors, v speeds in yd/s).
 
@@ -867,10 +870,11 @@ def hull_pairs_kernel(x, y, heading, length, beam, pointed, bow, pairs, dense):
     return out[:hits].copy()
 
 
-@kernel
+@row_kernel
 def _hull_pair(i, j, x, y, heading, length, beam, pointed, bow, rad, poly, have, out, hits):
     """Test pair (i, j) (outlines made on first use); append it to out when the hulls overlap."""
-    if not math.hypot(x[i] - x[j], y[i] - y[j]) < rad[i] + rad[j]:
+    dx, dy, reach = x[i] - x[j], y[i] - y[j], rad[i] + rad[j]
+    if not dx * dx + dy * dy < reach * reach:  # (not hypot: ~30 ns a call, most pairs are far apart)
         return hits
     for s in (i, j):
         if not have[s]:

@@ -23,7 +23,8 @@ from ..sensing.zones import zone_info
 from ..shipclass import load_class
 from ..world.scenario import SURFACE_CLASSES, Scenario, check_command
 from ..sensing.box import box_cells
-from ..sensing.geometry import DENSE_SHIPS, pairs_within
+from ..sensing.geometry import DENSE_SHIPS
+from ..sensing.neighbours import NeighbourList
 from .air_ops import AirOps
 from .cycle import FusedCycle
 from .fleet import Fleet
@@ -96,9 +97,11 @@ class Simulation:
         load_physics_kernels()
         self._fused_k = -1  # step of the last fused cycle
         self._fused_incidents = None  # (hull pairs, aground, any aground) of that cycle
-        self._picture = None  # (step k, surface_picture() result) cache
+        self._picture = None  # (step k, surface_picture() result, the remote tracks it saw) cache
         self._step_pairs = (-1, None, 0.0)  # (step k, ship pairs within the sensor range, that range)
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
+        self._remote_cache = None  # see _remote_rows
+        self._neighbours = NeighbourList()  # ship pairs within the sensor range, kept between cycles
         self._pending: list[dict] = []  # user commands waiting for the next decision cycle
         self._scripted = sorted(scenario.commands, key=lambda c: c.t)
 
@@ -138,9 +141,10 @@ class Simulation:
     def surface_picture(self):
         """Local ships followed by remote surface ships: ids, x, y, heading, speed, length, beam arrays
         (built once per step: sensing, orders, separation and collision checks share it)."""
-        if self._picture is not None and self._picture[0] == self.k:
+        if self._picture is not None and self._picture[0] == self.k and self._picture[2] is self.remote:
             return self._picture[1]
-        self._picture = (self.k, self._build_picture())
+        # keyed by the remote tracks too: an observer may hand over new ones after this step's picture was made
+        self._picture = (self.k, self._build_picture(), self.remote)
         return self._picture[1]
 
     def _build_picture(self):
@@ -150,23 +154,38 @@ class Simulation:
         r = self.remote
         if r is None or len(r) == 0:
             return pic, 0
-        surface = np.array([c in SURFACE_CLASSES for c in r.classes]) & (np.asarray(r.z) < 20.0)
-        if not surface.any():
+        idx, ids, dims = self._remote_rows(r)
+        if not len(idx):
             return pic, 0
-        idx = np.flatnonzero(surface)
-        dims = np.array([REMOTE_DIMENSIONS[r.classes[i]] for i in idx])
-        pic = {"ids": list(f.ids) + [r.ids[i] for i in idx],
-               "x": np.concatenate([s.x, r.x[idx]]), "y": np.concatenate([s.y, r.y[idx]]),
+        pic = {"ids": ids, "x": np.concatenate([s.x, r.x[idx]]), "y": np.concatenate([s.y, r.y[idx]]),
                "heading": np.concatenate([s.heading, r.course[idx]]),
                "speed": np.concatenate([f.speed_kts, r.speed[idx]]),
                "length": np.concatenate([f.length, dims[:, 0]]), "beam": np.concatenate([f.beam, dims[:, 1]])}
         return pic, len(idx)
 
+    def _remote_rows(self, r):
+        """The remote surface ships' rows in r, the picture's ids (ours, then theirs) and their guessed
+        hull dimensions; kept while the receiver's track set (r.view) and the surface subset stay the
+        same, so the picture's id list is the same object from cycle to cycle (the frames' keys too)."""
+        c = self._remote_cache
+        same_tracks = c is not None and r.view is not None and r.view is c[0] and self.fleet.ids is c[1]
+        if same_tracks:
+            surface_class = c[2]
+        else:
+            surface_class = np.array([cls in SURFACE_CLASSES for cls in r.classes], dtype=bool)
+        idx = np.flatnonzero(surface_class & (np.asarray(r.z) < 20.0))
+        if same_tracks and np.array_equal(idx, c[3]):
+            return c[3], c[4], c[5]
+        dims = np.array([REMOTE_DIMENSIONS[r.classes[i]] for i in idx.tolist()]).reshape(-1, 2)
+        ids = list(self.fleet.ids) + [r.ids[i] for i in idx.tolist()]
+        self._remote_cache = (r.view, self.fleet.ids, surface_class, idx, ids, dims)
+        return idx, ids, dims
+
     def sense(self):
         f, s = self.fleet, self.fleet.state
         pic, _ = self.surface_picture()
         r = self.opt.sensor_range_yd
-        pairs = pairs_within(pic["x"], pic["y"], r) if len(pic["ids"]) > DENSE_SHIPS else None
+        pairs = self._neighbours.pairs(pic["ids"], pic["x"], pic["y"], r) if len(pic["ids"]) > DENSE_SHIPS else None
         self._step_pairs = (self.k, pairs, r)  # (the hull check of this step uses them too)
         # rows for our own ships only: remote ships are contacts, they decide for themselves
         con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], r, pairs, observers=len(f))

@@ -45,7 +45,10 @@ def quantise(v, floor):
 
 @njit(cache=True)
 def _angle(v):
-    """Degrees in [0, 360); NaN stays NaN (written as BIG)."""
+    """Degrees in [0, 360) (v % 360); NaN stays NaN (written as BIG).  Most angles are in range
+    already (bearings from the sensing kernels), and a float modulo costs ~35 ns: pass them through."""
+    if 0.0 < v < 360.0:
+        return v
     return v % 360.0
 
 
@@ -135,7 +138,7 @@ class OODInputs:
         self._ship_sym: list = []
         self._contact_sig = None
         self._contact_sym: list = []
-        self._class_src, self._class_tup = None, []
+        self._class_src, self._class_tup = None, np.empty(0, dtype=object)
         self._zone_sig = None
         self._zone_sym: list = []
         self._no_sym: list = []  # [()] per ship, and her row index: for frames of our own ships only
@@ -197,8 +200,11 @@ class OODInputs:
         if frame.sig != self._contact_sig:
             self._contact_sig = frame.sig
             if self._class_src is not ships.sym:  # each ship's (class,), the contact's symbol
-                self._class_src, self._class_tup = ships.sym, [(c[0],) for c in ships.sym]
-            self._contact_sym = list(map(self._class_tup.__getitem__, oth.tolist()))
+                tup = {}
+                self._class_src = ships.sym
+                self._class_tup = np.fromiter((tup.setdefault(c[0], (c[0],)) for c in ships.sym), dtype=object,
+                                              count=len(ships.sym))
+            self._contact_sym = self._class_tup[oth].tolist()  # (one object-array gather)
         frame.sym = self._contact_sym
         return frame
 
