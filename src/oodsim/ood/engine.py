@@ -267,10 +267,19 @@ class _FactTable:
         self.index: dict | None = {}  # key -> row (None: kept as codes, see _rekey_codes)
         self.codes: np.ndarray | None = None  # the facts' keys as the frames' codes, when they had them
         self.space = None
-        self.facts: list = []
+        self.sym_key = None  # the frames' sym_key while the symbols of kept rows are known unchanged
+        self.store: list = []  # the facts' clipspy wrappers by slot (None: a free slot), ...
+        self.free: list[int] = []
+        self.slot = np.zeros(0, dtype=np.int64)  # ... and each row's slot: a re-key moves numbers, not objects
         self.ptrs = np.zeros(0, dtype=np.int64)  # the facts' C pointers (for the compiled writer)
         self.last = np.zeros((0, len(self.num_slots)))
         self.last_sym: list = []
+
+    @property
+    def facts(self) -> list:
+        """The facts' wrappers in row order."""
+        store = self.store
+        return [store[s] for s in self.slot.tolist()]
 
     def dispose(self):
         """Free the fact modifier (before the environment goes)."""
@@ -304,7 +313,7 @@ class _FactTable:
         """Retract everything for an empty frame (False), or re-key the facts to the frame's keys when
         they changed (True: the frame's cells are to be compared with `last`)."""
         if frame is None or frame.num.shape[0] == 0:
-            if self.facts:
+            if len(self.slot):
                 self.retract_all()
             return False
         if frame.sig is not self.sig and frame.sig != self.sig:
@@ -319,6 +328,7 @@ class _FactTable:
             self.codes = None if codes is None else codes.copy()
             self.space = frame.space
             self.sig = frame.sig
+            self.sym_key = frame.sym_key
         return True
 
     def deadband(self, frame: Frame) -> tuple:
@@ -340,7 +350,7 @@ class _FactTable:
             if self.writer is not None:
                 written = self.writer.write(self.ptrs, cells, num)
                 if written < 0:
-                    raise RuntimeError(f"CLIPS could not modify {self.facts[-written - 1]}")
+                    raise RuntimeError(f"CLIPS could not modify {self.store[self.slot[-written - 1]]}")
                 return written
             return self._write_cells(num, cells.tolist())
         changed: dict[int, list] = {}
@@ -358,23 +368,23 @@ class _FactTable:
             return 0
         rows = sorted(set(changed) | set(schanged))
         for r in rows:
-            self._modify(self.facts[r], [(self.num_b[c], float(num[r, c])) for c in changed.get(r, ())],
+            self._modify(self.store[self.slot[r]], [(self.num_b[c], float(num[r, c])) for c in changed.get(r, ())],
                          [(self.sym_b[c], sym[r][c]) for c in schanged.get(r, ())])
         return len(rows)
 
     def _write_cells(self, num: np.ndarray, cells: list) -> int:
         """Numbers only (the usual change): the cells come row by row, in order."""
-        k, names, facts = num.shape[1], self.num_b, self.facts
+        k, names, store, slot = num.shape[1], self.num_b, self.store, self.slot
         written, row, slots = 0, -1, []
         for cell in cells:
             r, c = divmod(cell, k)
             if r != row:
                 if slots:
-                    self._modify(facts[row], slots, ())
+                    self._modify(store[slot[row]], slots, ())
                     written += 1
                 row, slots = r, []
             slots.append((names[c], float(num[r, c])))
-        self._modify(facts[row], slots, ())
+        self._modify(store[slot[row]], slots, ())
         return written + 1
 
     def _modify(self, fact, nums: list[tuple[bytes, float]], syms: list[tuple[bytes, str]]):
@@ -415,42 +425,58 @@ class _FactTable:
         src = np.where(hit, pos, -1)
         stays = np.zeros(len(old), dtype=bool)
         stays[src[hit]] = True
-        self._carry(src, np.flatnonzero(~stays).tolist(), frame.num, frame.sym, frame.key)
+        same_sym = frame.sym_key is not None and frame.sym_key is self.sym_key  # kept rows: the same symbols
+        self._carry(src, np.flatnonzero(~stays).tolist(), frame.num, frame.sym, frame.key, same_sym)
         self.keys, self.index = [], None
 
     def _index_from_facts(self) -> dict:
         """key -> row read back from the facts (after code-keyed cycles, for a frame without codes)."""
         return {tuple(str(f[s]) for s in self.key_slots): i for i, f in enumerate(self.facts)}
 
-    def _carry(self, src: np.ndarray, gone: list, num: np.ndarray, sym: list, key):
+    def _carry(self, src: np.ndarray, gone: list, num: np.ndarray, sym: list, key, same_sym: bool = False):
         """New rows j keep fact src[j] (>= 0, with what was last written to it) or get a new one
-        (key(j)); the facts in `gone` are retracted."""
+        (key(j)); the facts in `gone` are retracted.  same_sym: the kept rows' symbols are sym's (no
+        gather of the old ones)."""
         added = np.flatnonzero(src < 0).tolist()
         for j in added:
             for v in key(j):
                 if not _ID_RE.match(v):
                     raise UserError(f"entity id {v!r}: must be one word without spaces, quotes or ()&|<~;?$")
-        for i in gone:
-            if self.facts[i].exists:
-                self.facts[i].retract()
-            _release(self.facts[i])
+        store, free = self.store, self.free
+        for s in self.slot[gone].tolist():
+            f = store[s]
+            if f.exists:
+                f.retract()
+            _release(f)
+            store[s] = None
+            free.append(s)
         kept = src >= 0
         last = num.copy()
         last[kept] = self.last[src[kept]]
-        facts, last_sym = _gather(self.facts, src), _gather(self.last_sym, src)
+        slot = np.empty(len(src), dtype=np.int64)
+        slot[kept] = self.slot[src[kept]]
         ptrs = np.zeros(len(src), dtype=np.int64)
         ptrs[kept] = self.ptrs[src[kept]]
-        if self.writer is not None and added:  # one compiled call for all the new facts
-            made = self.writer.assert_rows([tuple(key(j)) + tuple(str(v) for v in sym[j]) for j in added], num[added])
-            ptrs[added] = made
-            for j, p in zip(added, made.tolist()):
-                facts[j] = clips.facts.TemplateFact(self.cenv, _ffi.cast("struct fact *", p))  # (retains it)
+        last_sym = sym if same_sym else _gather(self.last_sym, src)
+        if added:
+            if self.writer is not None:  # one compiled call for all the new facts
+                made = self.writer.assert_rows([tuple(key(j)) + tuple(str(v) for v in sym[j]) for j in added],
+                                               num[added])
+                ptrs[added] = made
+                new = [clips.facts.TemplateFact(self.cenv, _ffi.cast("struct fact *", p))  # (retains it)
+                       for p in made.tolist()]
+            else:
+                new = [self._assert(key(j), num[j].tolist(), sym[j]) for j in added]
+            for j, f in zip(added, new):
+                if free:
+                    s = free.pop()
+                    store[s] = f
+                else:
+                    s = len(store)
+                    store.append(f)
+                slot[j] = s
                 last_sym[j] = sym[j]
-        else:
-            for j in added:
-                facts[j] = self._assert(key(j), num[j].tolist(), sym[j])
-                last_sym[j] = sym[j]
-        self.facts, self.last, self.last_sym, self.ptrs = facts, last, last_sym, ptrs
+        self.slot, self.last, self.last_sym, self.ptrs = slot, last, last_sym, ptrs
 
     def _assert(self, key: tuple, nums: list, syms: tuple):
         """Assert one fact (C fact builder, else clipspy's assert_fact); its clipspy wrapper."""

@@ -82,6 +82,9 @@ class Frame:
     codes: Callable[[], np.ndarray] | None = None  # -> (n,) int64, increasing: the keys as numbers in `space`
     space: object = None
     key: Callable[[int], tuple] | None = None  # the key of row j
+    # not None: each row's symbols are a function of its key for as long as sym_key is the same object
+    # (so a re-keyed table keeps the symbols of the rows that stay without comparing them)
+    sym_key: object = None
 
     def __len__(self) -> int:
         return self.num.shape[0]
@@ -96,7 +99,7 @@ class Frame:
                      [self.sym[i] for i in idx], None if self.own is None else self.own[idx],
                      None if self.ood is None else self.ood[idx],
                      None if self.codes is None else (lambda: codes()[idx]),
-                     self.space, None if key is None else (lambda j: key(int(idx[j]))))
+                     self.space, None if key is None else (lambda j: key(int(idx[j]))), self.sym_key)
 
 
 @njit(cache=True)

@@ -206,6 +206,7 @@ class OODInputs:
                                               count=len(ships.sym))
             self._contact_sym = self._class_tup[oth].tolist()  # (one object-array gather)
         frame.sym = self._contact_sym
+        frame.sym_key = self._class_tup  # a contact's symbol is her class: class_tup[other]
         return frame
 
     def shore(self, sh: ShoreTable | None, ships: Frame) -> Frame | None:
