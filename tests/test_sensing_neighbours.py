@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from oodsim.sensing.contacts import contacts
 from oodsim.sensing.geometry import pairs_within
 from oodsim.sensing.neighbours import NeighbourList
 
@@ -24,6 +25,24 @@ def test_same_pairs_as_a_fresh_search_while_ships_move_and_fewer_searches():
         x, y = x + 0.1 * vx, y + 0.1 * vy
     assert 1 <= nl.searches < cycles / 10  # the search is kept between cycles ...
     assert nl.searches >= 2  # ... and made again once a ship has moved half the skin
+
+
+def test_contact_rows_are_the_contact_kernels_rows_in_its_order():
+    rng = np.random.default_rng(5)
+    n, n_own, radius = 300, 180, 4000.0  # ships from n_own on are remote: seen, no rows of their own
+    x, y = rng.uniform(-15000, 15000, n), rng.uniform(-15000, 15000, n)
+    vx, vy = rng.uniform(-12, 12, n), rng.uniform(-12, 12, n)
+    heading, speed = rng.uniform(0, 360, n), rng.uniform(0, 30, n)
+    nl = NeighbourList(skin_yd=500.0)
+    ids = object()
+    for _ in range(100):
+        want = contacts(x, y, heading, speed, radius, observers=n_own)
+        got = contacts(x, y, heading, speed, radius, observers=n_own, ids=nl.contact_ids(ids, x, y, radius, n_own))
+        assert np.array_equal(got.own, want.own) and np.array_equal(got.other, want.other)
+        assert np.array_equal(got.cpa_yd, want.cpa_yd) and np.array_equal(got.range_yd, want.range_yd)
+        assert len(want) and want.own.max() < n_own
+        x, y = x + 0.5 * vx, y + 0.5 * vy
+    assert 2 <= nl.searches < 50
 
 
 def test_a_new_ship_list_or_radius_searches_again():

@@ -47,15 +47,19 @@ class ContactTable:
 
 
 def contacts(x, y, heading, speed_kts, max_range_yd=DEFAULT_MAX_RANGE_YD, pairs=None,
-             observers: int | None = None) -> ContactTable:
+             observers: int | None = None, ids=None) -> ContactTable:
     """Contacts between N ships (arrays of x, y yd, heading deg true, speed kt).  Above
-    geometry.DENSE_SHIPS ships `pairs` may give geometry.pairs_within(x, y, max_range_yd), if the
-    caller has it already.  observers: only ships 0 .. observers-1 get rows of their own (the others,
-    e.g. remote ships, are seen but decide elsewhere); default all."""
+    geometry.DENSE_SHIPS ships `pairs` may give geometry.pairs_within(x, y, max_range_yd), or `ids`
+    the rows themselves ((2, R) own, other within max range, sorted: NeighbourList.contact_ids), if
+    the caller has them already.  observers: only ships 0 .. observers-1 get rows of their own (the
+    others, e.g. remote ships, are seen but decide elsewhere); default all."""
     x, y, heading, speed_kts = geometry.ship_arrays(x, y, heading, speed_kts)
     r = float(max_range_yd)
     n_own = len(x) if observers is None else int(observers)
-    if len(x) <= geometry.DENSE_SHIPS:
+    if ids is not None:
+        ids = np.ascontiguousarray(ids, dtype=np.int64)
+        f = geometry.contact_rows_kernel(ids, x, y, heading, speed_kts, KNOT_IN_YDS)
+    elif len(x) <= geometry.DENSE_SHIPS:
         ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r, geometry.NO_PAIRS, True, n_own)
     else:
         ids, f = geometry.contacts_kernel(x, y, heading, speed_kts, KNOT_IN_YDS, r,

@@ -731,14 +731,21 @@ def contacts_kernel(x, y, heading, speed, kts, max_range, pairs, dense, n_own):
         order = _counting_sort(pairs[:, 1], n, np.arange(len(pairs)))
         for p in _counting_sort(pairs[:, 0], n, order):
             _place(pairs[p, 0], pairs[p, 1], head, ids, n_own)
+    return ids, contact_rows_kernel(ids, x, y, heading, speed, kts)
+
+
+@kernel
+def contact_rows_kernel(ids, x, y, heading, speed, kts):
+    """contacts_kernel's f for given rows ids (2, R) (own, other)."""
+    n = len(x)
     hx, hy, v = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         r = heading[i] * RAD
         hx[i], hy[i], v[i] = math.sin(r), math.cos(r), speed[i] * kts
-    f = np.empty((10, rows))
-    for k in range(rows):
+    f = np.empty((10, ids.shape[1]))
+    for k in range(ids.shape[1]):
         _contact_row(k, ids[0, k], ids[1, k], f, x, y, heading, hx, hy, v, kts)
-    return ids, f
+    return f
 
 
 @row_kernel

@@ -185,10 +185,15 @@ class Simulation:
         f, s = self.fleet, self.fleet.state
         pic, _ = self.surface_picture()
         r = self.opt.sensor_range_yd
-        pairs = self._neighbours.pairs(pic["ids"], pic["x"], pic["y"], r) if len(pic["ids"]) > DENSE_SHIPS else None
-        self._step_pairs = (self.k, pairs, r)  # (the hull check of this step uses them too)
         # rows for our own ships only: remote ships are contacts, they decide for themselves
-        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], r, pairs, observers=len(f))
+        if len(pic["ids"]) > DENSE_SHIPS:
+            nl = self._neighbours
+            ids = nl.contact_ids(pic["ids"], pic["x"], pic["y"], r, len(f))
+            self._step_pairs = (self.k, nl.candidates, r)  # (every pair within r: the hull check's candidates)
+        else:
+            ids = None
+            self._step_pairs = (self.k, None, r)
+        con = sense_contacts(pic["x"], pic["y"], pic["heading"], pic["speed"], r, observers=len(f), ids=ids)
         heading = s.heading
         chart = self.scenario.chart
         shore = shore_ahead(s.x, s.y, heading, chart) if chart is not None else None
