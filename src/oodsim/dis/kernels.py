@@ -20,6 +20,8 @@ from .. import units
 from .enums import DRM_FVW, DRM_RPW, DRM_RVW, DRM_STATIC
 
 kernel = njit(cache=True, error_model="numpy")
+# helpers of the per-entity loops, inlined: a call passing arrays (views) costs their reference counting
+inline_kernel = njit(cache=True, error_model="numpy", inline="always")
 
 _YD_M = units.METRES_PER_YARD
 _KT_MS = units.KNOT_IN_MS
@@ -27,7 +29,7 @@ _RAD = math.pi / 180.0
 _DEG = 180.0 / math.pi
 
 
-@kernel
+@inline_kernel
 def _euler_dcm(psi, theta, phi, out):
     """Z-Y-X Euler angles (rad) to the DCM reference -> body (geo.euler_to_dcm), into out (3, 3)."""
     cps, sps = math.cos(psi), math.sin(psi)
@@ -38,14 +40,14 @@ def _euler_dcm(psi, theta, phi, out):
     out[2, 0], out[2, 1], out[2, 2] = cph * sth * cps + sph * sps, cph * sth * sps - sph * cps, cph * cth
 
 
-@kernel
+@inline_kernel
 def _matmul3(a, b, out):
     for i in range(3):
         for j in range(3):
             out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
 
 
-@kernel
+@inline_kernel
 def _rotate_dr(w, dt, c0, dr, out):
     """Dead-reckoned DCM of a rotating entity: DR(w, dt) @ c0 (E.7), into out (dr: scratch 3 x 3)."""
     rate = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
