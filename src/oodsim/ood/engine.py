@@ -559,6 +559,7 @@ class OODEngine:
         self.notices: list[dict] = []
         self._ood = None
         self._ood_sig = None
+        self._ship_index = (None, {})  # (ship frame signature, id -> row), for collecting orders
         self._cells = np.empty(1024, dtype=np.int64)  # changed_cells4's output, grown as needed
         self._sync_key = None  # last cycle's frames, tables' `last` arrays and changed_cells4 arguments
         changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
@@ -802,7 +803,9 @@ class OODEngine:
             ship = str(ship)
             if ship not in best or int(pri) > best[ship][0]:
                 best[ship] = (int(pri), float(hdg), float(spd), rules, why)
-        index = {k[0]: i for i, k in enumerate(ships.keys())}
+        if self._ship_index[0] is not ships.sig:  # (the keys of 10,000 ships cost ms: kept per signature)
+            self._ship_index = (ships.sig, {k[0]: i for i, k in enumerate(ships.keys())})
+        index = self._ship_index[1]
         snum = ships.num
         out = []
         for ship, (pri, hdg, spd, rules, why) in best.items():

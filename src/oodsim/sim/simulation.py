@@ -102,6 +102,7 @@ class Simulation:
         self.remote = None  # remote entities (e.g. heard on DIS): ids, classes, x, y, z, heading, speed arrays
         self._remote_cache = None  # see _remote_rows
         self._neighbours = NeighbourList()  # ship pairs within the sensor range, kept between cycles
+        self._fleet_index = (None, {})  # (fleet.ids, id -> index) for applying orders
         self._pending: list[dict] = []  # user commands waiting for the next decision cycle
         self._scripted = sorted(scenario.commands, key=lambda c: c.t)
 
@@ -277,7 +278,9 @@ class Simulation:
         self.stats.rule_firings = self.engine.rule_firings
         if not orders:
             return
-        index = {sid: i for i, sid in enumerate(self.fleet.ids)}
+        if self._fleet_index[0] is not self.fleet.ids:
+            self._fleet_index = (self.fleet.ids, {sid: i for i, sid in enumerate(self.fleet.ids)})
+        index = self._fleet_index[1]
         s = self.fleet.state
         for o in orders:
             i = index[o.ship]
