@@ -286,13 +286,14 @@ CV_TD = 1392.2  # the carrier's tactical diameter as the rules get it (get-no-cl
 # on her starboard bow (29.5 rel): the rays of lake seed 82 at t = 3,828 s.  The old test (a circle
 # from where she is) called starboard open -- 0.6 TD needed on the 30-degree ray, 1,405 yd there --
 # and she turned onto the tip.  Her real path needs 1.1 x 1.2 TD = 1,838 yd on that ray: neither side
-# holds it, so she turns away from the tip, to port.
+# holds it, so she turns away from the tip, to port -- 30 degrees, toward her port ray with the most
+# water (2,866 yd; open-turn-most), not the whole 90 onto the shore 1,582 yd on her port beam.
 def test_the_carrier_does_not_turn_toward_a_point_her_advance_reaches(eng):
     o = eng.decide(0.0, one(heading=271.8, td=CV_TD),
                    shore=rays(1582.0, 1929.0, 2866.0, 1405.0, 1582.0, BIG, ahead=5191.0, fwd=1377.0,
                               fwd_rel=29.5))
     assert len(o) == 1 and o[0].rules == ["shore-bow-near-flag", "shore-near-steer-open-side"]
-    assert o[0].heading == pytest.approx(181.8) and "turn 90° to port" in o[0].why
+    assert o[0].heading == pytest.approx(241.8) and "turn 30° to port" in o[0].why
 
 
 def test_an_avoiding_turn_beyond_the_beam_is_blocked_when_her_turn_does_not_fit(eng):

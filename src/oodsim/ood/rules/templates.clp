@@ -312,14 +312,32 @@
    then (and (>= ?s30 (* 1.1 ?m)) (>= ?s60 (* 1.15 ?m)) (>= ?s90 ?m))
    else (and (>= ?p30 (* 1.1 ?m)) (>= ?p60 (* 1.15 ?m)) (>= ?p90 ?m))))
 
+;; Beyond the seed: a fresh open-side turn when no ray on that side is clear beyond the need goes
+;; to the ray with the most open water, not the whole 90 degrees.  The oiler steering down the
+;; channel west of the island, the island's west face 807 yd on her port bow (shore-bow-near-flag),
+;; 2,900 yd of water ahead, was turned 90 degrees to starboard onto the lake's west shore 1,220 yd
+;; abeam (her 30-degree ray had 2,400 yd): after her advance and transfer the shore was 850 yd ahead,
+;; no turn fitted, and from 12 kt her head reach is 1,580 yd -- aground (lake seeds 21 and 24, the
+;; mirror image going north; the same 90 degrees took her into the pocket of seed 36).
+(deffunction open-turn-most "Signed turn (deg) to side ?side (+1 starboard, -1 port): the smallest of
+  30/60/90 whose ray is clear beyond ?need, else the one whose ray is clear farthest (the wider
+  on a tie): a turn toward a nearer shore than another would leaves her less room to turn again."
+  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
+  (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
+  (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
+  (bind ?r90 (if (> ?side 0) then ?s90 else ?p90))
+  (bind ?b (if (>= ?r30 ?need) then 30.0 else (if (>= ?r60 ?need) then 60.0 else (if (>= ?r90 ?need) then 90.0
+            else (if (and (> ?r30 ?r60) (> ?r30 ?r90)) then 30.0 else (if (> ?r60 ?r90) then 60.0 else 90.0))))))
+  (* (if (> ?side 0) then 1.0 else -1.0) ?b))
+
 (deffunction open-side-turn "Signed turn (deg) toward the side whose turning circle fits (turn-fits),
   or, when both or neither fit, side ?away when it is not 0 (+1 starboard, -1 port: away from a near
   point of land on the bow, see shore-away-side), else the side with more open water: the smallest
-  of 30/60/90 whose ray is clear beyond ?need."
+  of 30/60/90 whose ray is clear beyond ?need, else the one clear farthest (open-turn-most)."
   (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
   (bind ?fs (turn-fits 1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
   (bind ?fp (turn-fits -1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
-  (open-turn-on (if (and ?fs (not ?fp)) then 1
+  (open-turn-most (if (and ?fs (not ?fp)) then 1
                  else (if (and ?fp (not ?fs)) then -1
                  else (if (<> ?away 0) then ?away
                  else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1))))
