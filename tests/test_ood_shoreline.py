@@ -428,17 +428,69 @@ def test_no_shore_turn_to_port_against_her_swing_to_starboard(oodsim_cmd, tmp_pa
     assert all(rate.get(int(e["t"]), 0.0) <= DEFAULT_PARAMS["shore_swing_min_rate"] for e in ports)
 
 
-def test_a_shore_turn_ending_into_a_pocket_is_reversed_to_the_side_that_fits(oodsim_cmd, tmp_path):
-    # lake seed 36 (scenario lake-aor-channel-west-pocket): finishing a 90-degree starboard turn into
-    # the pocket at the channel's west end, the shore 1,176 yd ahead, the oiler turns to port as soon
-    # as less than shore-turn-ending is left of her turn (the old rules waited for it to settle, t = 195 s,
-    # and she grounded at t = 427 s)
-    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-aor-channel-west-pocket")
+def test_a_shore_turn_ending_is_reversed_to_the_side_that_fits(eng):
+    # shore-turn-ending (lake seed 36, scenario lake-aor-channel-west-pocket with the rules before
+    # open-turn-most): a shore turn to starboard (153 -> 183) with 10 degrees to go, her starboard rays
+    # now too short for her turn and the port side's long enough, is reversed to port at once; with
+    # 20 degrees to go it is kept (not-reversing)
+    def start(e):
+        o = e.decide(0.0, swinging(0.0, heading=153.0, ordered=153.0, speed=12.0),
+                     shore=rays(500.0, 500.0, 500.0, 2600.0, 2000.0, 1500.0, ahead=1500.0, fwd=1500.0))
+        assert o[0].heading == pytest.approx(183.0) and len(e.facts("shore-turn")) == 1
+    pocket = dict(p90=1500.0, p60=2000.0, p30=2600.0, s30=900.0, s60=900.0, s90=900.0, ahead=1200.0, fwd=1200.0)
+    start(eng)
+    o = eng.decide(1.0, swinging(0.1, heading=183.0 - 10.0, ordered=183.0, speed=12.0), shore=rays(**pocket))
+    assert len(o) == 1 and "to port" in o[0].why and o[0].heading == pytest.approx(143.0)
+    e2 = OODEngine("lake")
+    start(e2)
+    o = e2.decide(1.0, swinging(0.1, heading=183.0 - 20.0, ordered=183.0, speed=12.0), shore=rays(**pocket))
+    assert o == [] or "to starboard" in o[0].why
+
+
+def test_open_turn_most_is_the_smallest_clear_turn_else_the_ray_with_most_water(eng):
+    def most(side, r30, r60, r90, need=2460.0):
+        other = 100.0
+        rs = (r90, r60, r30, other, other, other) if side < 0 else (other, other, other, r30, r60, r90)
+        return float(eng.eval(f"(open-turn-most {side} {' '.join(str(r) for r in rs)} {need})"))
+    assert most(1, 2500.0, 3000.0, 3000.0) == 30.0  # the smallest turn whose ray is clear beyond the need
+    assert most(-1, 1000.0, 2500.0, 3000.0) == -60.0
+    assert most(1, 2314.0, 1475.0, 1238.0) == 30.0  # none clear: the ray with the most water (lake seed 21)
+    assert most(-1, 1000.0, 1500.0, 1200.0) == -60.0
+    assert most(1, 1000.0, 1000.0, 1200.0) == 90.0
+    assert most(1, 1000.0, 1000.0, 1000.0) == 90.0  # a tie: the wider turn
+
+
+# Lake seed 21 at t = 3,270 s (scenario lake-aor-channel-west-face-south at t = 120 s): the oiler at
+# 12 kt steering 179 down the channel west of the island, its west face 807 yd on her port bow, 3,289 yd
+# of water ahead.  Only the starboard turn fits (the port 60-degree ray has 893 yd), no starboard ray is
+# clear beyond 1.5 x the limit (2,460 yd).  The old rules turned her the whole 90 degrees, onto the
+# west shore 1,238 yd on her beam; the 30-degree ray has 2,314 yd.
+SEED21_RAYS = dict(p90=1022.0, p60=893.0, p30=5786.0, s30=2314.0, s60=1475.0, s90=1238.0, ahead=3289.0, fwd=807.0,
+                   fwd_rel=287.5)
+
+
+def test_the_oiler_off_the_island_face_turns_toward_the_most_water_not_onto_the_far_shore(eng):
+    o = eng.decide(0.0, swinging(0.0, heading=179.1, ordered=179.1, speed=12.0), shore=rays(**SEED21_RAYS))
+    assert len(o) == 1 and o[0].rules == ["shore-bow-near-flag", "shore-near-steer-open-side"]
+    assert "to starboard" in o[0].why and o[0].heading == pytest.approx(209.1)  # her 30-degree ray
+    assert o[0].speed == pytest.approx(12.0)  # no stop: a turn fits
+
+
+# Lake seeds 21, 24 and 36 (the oiler in the channel west of the island): each grounded with the old
+# open-side turn of 90 degrees toward the far shore.  She now turns toward the ray with the most water,
+# is never told to stop (a turn always fits), and keeps at least her transfer (0.46 TD) off the shore.
+@pytest.mark.parametrize("scenario", ["lake-aor-channel-west-face-south", "lake-aor-channel-west-face-north",
+                                      "lake-aor-channel-west-pocket"])
+def test_the_oiler_in_the_west_channel_keeps_room_to_turn(oodsim_cmd, tmp_path, scenario):
+    from oodsim.sensing.shore import shore_ahead
+    from oodsim.world.chart import load_chart
+    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", scenario)
     assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
     orders = [e for e in events if e["kind"] == "order" and e["entity"] == "AOR-1"]
-    into, out = orders[0], orders[1]
-    assert "to starboard" in into["why"] and into["t"] < 30.0
-    assert "to port" in out["why"] and out["rules"][-1] == "shore-near-steer-open-side"
-    hdg = {float(r["t"]): float(r["heading"]) for r in tracks if r["id"] == "AOR-1"}
-    left = abs((into["heading"] - hdg[float(int(out["t"]))] + 180.0) % 360.0 - 180.0)
-    assert 5.0 < left < 15.0 and out["t"] < 190.0
+    first = orders[0]
+    assert first["rules"] == ["shore-bow-near-flag", "shore-near-steer-open-side"] and "turn 30°" in first["why"]
+    assert not any(e["speed"] == 0.0 for e in orders)
+    aor = [r for r in tracks if r["id"] == "AOR-1"]
+    near = shore_ahead(np.array([float(r["x"]) for r in aor]), np.array([float(r["y"]) for r in aor]),
+                       np.array([float(r["heading"]) for r in aor]), load_chart("roys_lake")).nearest_yd
+    assert near.min() > 0.46 * AOR_TD
