@@ -427,6 +427,67 @@ def test_close_quarters_with_the_turn_blocked_one_ship_stops_and_the_other_passe
                and o["t"] > stops[0]["t"] for o in orders)
 
 
+def test_an_encounter_that_begins_while_she_is_stopped_for_another_does_not_send_her_ahead():
+    # lake seed 38: the cruiser had taken all way off for the carrier (colreg-close-quarters-blocked-stop)
+    # when a meeting with the oiler began; that encounter took the base speed from before the stop
+    # (18 kt), ranked first by its smaller CPA, and sent her ahead at 18 kt into the carrier (111 yd).
+    # The stop is shared with her other encounters now; she stays stopped.
+    eng = OODEngine("open")
+    s = ships(["A", "B", "C"], [0, 2121, 0], [0, 2121, 6000], [0, 270, 180], [0, 10, 15],
+              ordered_speed=np.array([0.0, 10.0, 15.0]))
+    c = contacts(s)
+    eng.decide(0.0, s, c)  # (B and C at risk: the engine's own encounters for A, replaced below)
+    for f in eng.env.facts():
+        if f.template.name == "encounter" and str(f["own"]) == "A":
+            f.retract()
+    eng.env.assert_string("(encounter (own A) (other B) (situation crossing) (role give-way) (action steer) "
+                          "(base-heading 0.0) (base-speed 18.0) (course 0.0) (speed 0.0) (alter 0.0) (since 0.0) "
+                          "(state active) (intent \"give way\") (aim \"\") "
+                          "(rules colreg-crossing-starboard-give-way colreg-close-quarters-blocked-stop))")
+    o = by_ship(eng.decide(10.0, s, c))
+    assert "A" not in o or o["A"].speed < 0.05, o.get("A")
+    enc = [f for f in eng.facts("encounter") if "(own A) (other C)" in f]
+    assert enc and "(speed 0.0)" in enc[0]
+
+
+def test_overtaken_vessel_with_her_turn_blocked_stops_instead_of_being_turned_across_the_bow(run_summary):
+    # lake seed 115 (scenario lake-overtaken-blocked-stop): the oiler, overtaken by the carrier
+    # along the east shore, acts alone at close quarters (Rule 17) but her turn to port leads into
+    # shoal water; kept at 12 kt (no slow or stop for an overtaken vessel), the shore turned her to
+    # starboard across the slowed carrier's bow (67 yd here, 0.9 yd in the 2-h run).  Now she takes
+    # all way off and gets under way once the carrier is past; stopping is taken only when the other
+    # then passes at least cpa-danger/2 off, so the two keep more than that apart.
+    from oodsim.ood.params import DEFAULT_PARAMS
+    s = run_summary("lake-overtaken-blocked-stop")
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
+    assert s["min_separation_yd"] > 0.5 * DEFAULT_PARAMS["cpa_danger"]
+    events = [json.loads(line) for line in open(f"{s['out']}/events.jsonl")]
+    orders = [e for e in events if e["kind"] == "order"]
+    stops = [o for o in orders if o["entity"] == "AOR-1" and "colreg-close-quarters-blocked-stop" in o["rules"]
+             and o["speed"] == 0.0]
+    assert stops and stops[0]["why"].startswith("overtaken: CV-63")
+    assert any(o["entity"] == "AOR-1" and "colreg-stopped-past-get-under-way" in o["rules"] and o["speed"] > 0.0
+               and o["t"] > stops[0]["t"] for o in orders)
+
+
+def test_give_way_vessel_alters_beyond_alter_max_for_a_ship_stopped_on_her_course(run_summary):
+    # lake seed 130 (scenario lake-giveway-stopped-cruiser): the oiler's give-way course, already
+    # alter-max round from her base course, led straight at the cruiser that had stopped (her turns
+    # blocked by the shore); alter-more could turn her no further and she held on at 6 kt (46 yd
+    # here, 41 yd in the 2-h run).  With the CPA under cpa-danger within tcpa-stand-on she now turns
+    # on, beyond alter-max, while each step opens the CPA, and passes more than cpa-danger/2 off.
+    from oodsim.ood.params import DEFAULT_PARAMS
+    s = run_summary("lake-giveway-stopped-cruiser")
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
+    assert s["min_separation_yd"] > 0.5 * DEFAULT_PARAMS["cpa_danger"]
+    events = [json.loads(line) for line in open(f"{s['out']}/events.jsonl")]
+    aor = [e for e in events if e["kind"] == "order" and e["entity"] == "AOR-1"]
+    give_way = [o for o in aor if o["rules"][0] == "colreg-crossing-starboard-give-way"]
+    base = give_way[0]["prev_heading"]
+    more = [o for o in give_way if "colreg-give-way-alter-more" in o["rules"]]
+    assert more and max(starboard_turn(base, o["heading"]) % 360.0 for o in more) > DEFAULT_PARAMS["alter_max"]
+
+
 def test_risk_stays_while_the_contact_is_at_risk_and_goes_when_it_is_not():
     # the risk fact is not re-made at every update of the contact's numbers (it was, with logical
     # support: a fifth of a big fleet's rule firings); it goes once the CPA opens past cpa-risk

@@ -283,9 +283,21 @@
           (intent "stand-on vessel acts (Rule 17), give-way vessel not keeping clear")
           (aim "away to port") (rules (add-rule ?r colreg-stand-on-act-port))))
 
+(deffunction alter-limit "Largest alteration (deg from the base course) of colreg-give-way-alter-more
+  for a contact at CPA ?cpa yd in ?tc s: alter-max, or 180 with the CPA under cpa-danger within
+  tcpa-stand-on (when the stand-on vessel may act alone: Rule 17 a ii): then any further turn that
+  opens the CPA is taken (Rule 8 a, e) --
+  the oiler, 120 degrees round from her base course to pass astern of a cruiser that had since
+  stopped (her turn blocked by the shore), held that course straight at her at 6 kt for five
+  minutes (lake seed 130, collision at 41 yd; scenario lake-giveway-stopped-cruiser)."
+  (?cpa ?tc)
+  (if (and (< ?cpa ?*cpa-danger*) (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*)) then 180.0 else ?*alter-max*))
+
 (defrule colreg-give-way-alter-more
   "Rule 8: the turn is done but CPA is still under cpa-risk and closing: alter alter-step more
-   to starboard (up to alter-max from the base course) -- while the other is forward of the beam.
+   to starboard (up to alter-limit from the base course: alter-max, 180 when the CPA is under
+   cpa-danger within tcpa-stand-on) -- while
+   the other is forward of the beam.
    Once she is abaft the beam a further turn away only brings her astern onto a parallel course
    (a stand-on vessel acting alone ran ahead of a vessel from her port quarter at the same or a
    higher speed: the encounter dragged on for an hour, or she was overtaken close aboard).
@@ -294,15 +306,16 @@
    hour beside TS3)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (course ?crs) (speed ?s)
-                   (alter ?a&:(and (>= ?a 0.0) (< ?a ?*alter-max*))) (rules $?r))
+                   (alter ?a&:(>= ?a 0.0)) (rules $?r))
   (ship (id ?o) (heading ?h&:(< (abs (angle-diff ?crs ?h)) ?*turn-settle*)))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(>= ?tc 0.0))
            (rel-bearing ?rb&:(or (<= ?rb 90.0) (>= ?rb 270.0)))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
-  (test (> (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?crs (min ?*alter-step* (- ?*alter-max* ?a)))) ?s))
+  (test (< ?a (alter-limit ?cpa ?tc)))
+  (test (> (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs (norm360 (+ ?crs (min ?*alter-step* (- (alter-limit ?cpa ?tc) ?a)))) ?s))
            (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?crs ?s)) 5.0)))
   =>
-  (bind ?step (min ?*alter-step* (- ?*alter-max* ?a)))
+  (bind ?step (min ?*alter-step* (- (alter-limit ?cpa ?tc) ?a)))
   (modify ?e (course (norm360 (+ ?crs ?step))) (alter (+ ?a ?step))
           (rules (add-rule ?r colreg-give-way-alter-more))))
 
@@ -379,7 +392,7 @@
    the two has to keep way on (both stopped in the same cycle 4,344 yd apart)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(> ?s 0.05))
-                   (situation ~overtaken) (rules $?r))
+                   (rules $?r))
   (course-blocked (own ?o) (other ?c))
   (ship (id ?o) (heading ?h) (speed ?v))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
@@ -393,14 +406,16 @@
   (modify ?e (speed 0.0) (rules (add-rule ?r colreg-close-quarters-blocked-stop))))
 
 (defrule colreg-stopped-past-get-under-way
-  "Stopped for the other (colreg-close-quarters-blocked-stop) and she is past the CPA, opening: get
+  "Stopped for the other (colreg-close-quarters-blocked-stop, or a stop shared by colreg-slow-share)
+   and she is past the CPA, opening: get
    under way again at slow-factor of the base speed until the encounter clears (stopped, the
    encounter of a give-way vessel clears only once the other is clear-range off) -- only when at
    that speed on her heading the two would not be at close quarters again (close-quarters-at): on
    a course parallel to the other's she stopped and went on every minute (lake seed 101)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
-                   (base-speed ?bs) (rules $?r&:(member$ colreg-close-quarters-blocked-stop ?r)))
+                   (base-speed ?bs) (rules $?r&:(or (member$ colreg-close-quarters-blocked-stop ?r)
+                                                    (member$ colreg-slow-share ?r))))
   (ship (id ?o) (heading ?h))
   (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0))
            (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
@@ -438,11 +453,17 @@
   "One avoiding speed per ship: every avoiding encounter of hers takes the slowest.  With one
    encounter slowed and another not, the two intents (ranked by CPA) swapped the order between
    full and half speed every few seconds (lake seed 057: 9 <-> 4.5 kt for ten minutes).  A stop
-   (colreg-close-quarters-blocked-stop) is not shared: its get-under-way and the sharing undid each
-   other without end (lake seeds 38, 52)."
+   (colreg-close-quarters-blocked-stop) is shared too, but not into an encounter that has got her
+   under way again after a stop (colreg-stopped-past-get-under-way, colreg-both-stopped-get-under-way):
+   the sharing and the get-under-way undid each other without end (lake seeds 38, 52).  Not sharing
+   a stop at all let an encounter that began while she was stopped order her base speed: the
+   cruiser, stopped for the carrier, went ahead at 18 kt for a meeting with the oiler and into the
+   carrier (lake seed 38, 111 yd; scenario lake-stopped-new-encounter)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (action steer) (state active) (speed ?s) (rules $?r))
-  (encounter (own ?o) (action steer) (state active) (speed ?s0&:(and (>= ?s0 0.05) (< ?s0 (- ?s 0.05)))))
+  (encounter (own ?o) (action steer) (state active) (speed ?s0&:(< ?s0 (- ?s 0.05))))
+  (test (or (>= ?s0 0.05)
+            (not (or (member$ colreg-stopped-past-get-under-way ?r) (member$ colreg-both-stopped-get-under-way ?r)))))
   =>
   (modify ?e (speed ?s0) (rules (add-rule ?r colreg-slow-share))))
 
@@ -568,7 +589,8 @@
   (course-blocked (own ?o) (other ?c))
   (ship (id ?o) (heading ?h))
   (contact (own ?o) (other ?c) (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
-  (test (> ?s (+ (blocked-speed ?sit ?bs ?xs) 0.05)))
+  (test (> ?s (+ (blocked-speed ?sit ?bs ?xs) (* 0.25 ?*not-acting-speed*))))  ; (0.5 kt steps: overtaking a
+                                                                     ;  stopping ship, 60 orders of 0.05 kt)
   (test (not (member$ colreg-stopped-past-get-under-way ?r)))  ; (under way again after her stop:
   (test (not (member$ colreg-both-stopped-get-under-way ?r)))  ;  slowing her again looped, seed 24)
   (test (or (eq ?sit overtaking) (slow-helps ?rg ?tb ?xh ?xs ?h ?bs)))
