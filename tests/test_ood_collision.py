@@ -450,6 +450,31 @@ def test_an_encounter_that_begins_while_she_is_stopped_for_another_does_not_send
     assert enc and "(speed 0.0)" in enc[0]
 
 
+def test_a_shared_stop_and_getting_under_way_settle():
+    # A stopped for B (colreg-close-quarters-blocked-stop), B now past and opening: A's encounter with B
+    # gets her under way (half the base speed); her encounter with C, closing head-on, holds the
+    # shared stop.  The sharing must not stop the B encounter again (sharing and getting under way
+    # undid each other without end, lake seeds 38 and 52: the 1,000,000-firing limit); the nearer
+    # CPA (C) keeps her stopped.
+    eng = OODEngine("open")
+    s = ships(["A", "B", "C"], [0, 1500, 0], [0, 500, 5000], [0, 90, 180], [0, 10, 10],
+              ordered_speed=np.array([0.0, 10.0, 10.0]))
+    c = contacts(s)
+    eng.decide(0.0, s, c)
+    for f in eng.env.facts():
+        if f.template.name == "encounter" and str(f["own"]) == "A":
+            f.retract()
+    for other, rules in (("B", "colreg-close-quarters-blocked-stop"), ("C", "colreg-slow-share")):
+        eng.env.assert_string(f"(encounter (own A) (other {other}) (situation crossing) (role give-way) (action steer) "
+                              "(base-heading 0.0) (base-speed 18.0) (course 0.0) (speed 0.0) (alter 0.0) (since 0.0) "
+                              f"(state active) (intent \"give way\") (aim \"\") (rules colreg-crossing-starboard-give-way {rules}))")
+    o = by_ship(eng.decide(10.0, s, c))  # (a loop would raise at the firing limit)
+    assert "A" not in o or o["A"].speed < 0.05
+    enc = {other: [f for f in eng.facts("encounter") if f"(own A) (other {other})" in f][0] for other in "BC"}
+    assert "colreg-stopped-past-get-under-way" in enc["B"] and "(speed 9.0)" in enc["B"]
+    assert "(speed 0.0)" in enc["C"]
+
+
 def test_overtaken_vessel_with_her_turn_blocked_stops_instead_of_being_turned_across_the_bow(run_summary):
     # lake seed 115 (scenario lake-overtaken-blocked-stop): the oiler, overtaken by the carrier
     # along the east shore, acts alone at close quarters (Rule 17) but her turn to port leads into
