@@ -387,12 +387,17 @@
    cpa-danger / 4 farther than going on at the encounter's speed: stop.  Half speed only delayed her
    on the other's track: the cruiser, shoal to starboard, kept 9 kt and her shore turn to port took
    her into the oiler crossing ahead of her (lake seed 160, collision at 120 yd; stopped, the oiler
-   would have passed 980 yd ahead).  Not for a vessel that is herself stopped or nearly
+   would have passed 980 yd ahead).  A vessel being overtaken (acting alone, Rule 17) stops only
+   when going on would pass inside cpa-danger / 2, the distance the stop itself must give: the
+   oiler kept 12 kt, blocked, and the shore turned her across the carrier's bow (lake seed 115,
+   0.9 yd; scenario lake-overtaken-blocked-stop), but stopped from 12 kt with the cruiser 3,164 yd
+   off and passing 522 yd, she ran on 1,500 yd (stopping-cpa takes 506) into her path (seed 110,
+   125 yd).  Not for a vessel that is herself stopped or nearly
    (not-acting-speed), nor when the other (in the same engine) has already stopped for her: one of
    the two has to keep way on (both stopped in the same cycle 4,344 yd apart)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(> ?s 0.05))
-                   (rules $?r))
+                   (situation ?sit) (rules $?r))
   (course-blocked (own ?o) (other ?c))
   (ship (id ?o) (heading ?h) (speed ?v))
   (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*))
@@ -402,6 +407,7 @@
   (test (>= (stopping-cpa ?rg ?tb ?xh ?xs ?h ?v) (* 0.5 ?*cpa-danger*)))
   (test (> (stopping-cpa ?rg ?tb ?xh ?xs ?h ?v)
            (+ (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?s)) (* 0.25 ?*cpa-danger*))))
+  (test (or (neq ?sit overtaken) (< (nth$ 1 (cpa-at ?rg ?tb ?xh ?xs ?h ?s)) (* 0.5 ?*cpa-danger*))))
   =>
   (modify ?e (speed 0.0) (rules (add-rule ?r colreg-close-quarters-blocked-stop))))
 
