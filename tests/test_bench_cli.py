@@ -23,7 +23,8 @@ def test_bench_reports_throughput_and_the_baseline(oodsim_cmd):
 
 
 def test_split_fleet_sees_the_other_half_over_dis(oodsim_cmd):
-    out = bench(oodsim_cmd, "--ships", "40", "--duration", "4", "--processes", "2")
+    # 6 s: past one 5-s heartbeat, so a first datagram lost on a loaded machine is sent again
+    out = bench(oodsim_cmd, "--ships", "40", "--duration", "6", "--processes", "2")
     assert out["processes"] == 2 and len(out["workers"]) == 2
     for w in out["workers"]:
         assert w["ships"] == 20
