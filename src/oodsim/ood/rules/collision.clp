@@ -464,7 +464,7 @@
    the sharing and the get-under-way undid each other without end (lake seeds 38, 52).  Not sharing
    a stop at all let an encounter that began while she was stopped order her base speed: the
    cruiser, stopped for the carrier, went ahead at 18 kt for a meeting with the oiler and into the
-   carrier (lake seed 38, 111 yd; scenario lake-stopped-new-encounter)."
+   carrier (lake seed 38, 111 yd; test_an_encounter_that_begins_while_she_is_stopped_for_another...)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (action steer) (state active) (speed ?s) (rules $?r))
   (encounter (own ?o) (action steer) (state active) (speed ?s0&:(< ?s0 (- ?s 0.05))))
