@@ -62,8 +62,8 @@ def directed_rows(candidates, n, n_own):
             out[0, head[j]], out[1, head[j]] = j, i
             head[j] += 1
     for i in range(min(n, n_own)):  # each own ship's others in order
-        a, b = head[i] - (deg[i + 1]), head[i]
-        out[1, a:b] = np.sort(out[1, a:b])
+        a = head[i] - deg[i + 1]  # (head[i] is now the end of her rows)
+        out[1, a:head[i]] = np.sort(out[1, a:head[i]])
     return out
 
 

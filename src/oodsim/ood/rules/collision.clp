@@ -455,6 +455,12 @@
   =>
   (modify ?e (base-speed ?b0) (speed (if (< ?s (- ?b 0.05)) then (* ?b0 ?*slow-factor*) else ?b0))))
 
+(deffunction under-way-again "TRUE if an encounter's rules $?r got her under way again after a stop
+  (colreg-stopped-past-get-under-way, colreg-both-stopped-get-under-way): such an encounter is
+  neither slowed nor stopped again by another rule, which would undo the other's work without end."
+  (?r)
+  (or (member$ colreg-stopped-past-get-under-way ?r) (member$ colreg-both-stopped-get-under-way ?r)))
+
 (defrule colreg-slow-share
   "One avoiding speed per ship: every avoiding encounter of hers takes the slowest.  With one
    encounter slowed and another not, the two intents (ranked by CPA) swapped the order between
@@ -469,7 +475,7 @@
   ?e <- (encounter (own ?o) (action steer) (state active) (speed ?s) (rules $?r))
   (encounter (own ?o) (action steer) (state active) (speed ?s0&:(< ?s0 (- ?s 0.05))))
   (test (or (>= ?s0 0.05)
-            (not (or (member$ colreg-stopped-past-get-under-way ?r) (member$ colreg-both-stopped-get-under-way ?r)))))
+            (not (under-way-again ?r))))
   =>
   (modify ?e (speed ?s0) (rules (add-rule ?r colreg-slow-share))))
 
@@ -597,8 +603,7 @@
   (contact (own ?o) (other ?c) (range ?rg) (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
   (test (> ?s (+ (blocked-speed ?sit ?bs ?xs) (* 0.25 ?*not-acting-speed*))))  ; (0.5 kt steps: overtaking a
                                                                      ;  stopping ship, 60 orders of 0.05 kt)
-  (test (not (member$ colreg-stopped-past-get-under-way ?r)))  ; (under way again after her stop:
-  (test (not (member$ colreg-both-stopped-get-under-way ?r)))  ;  slowing her again looped, seed 24)
+  (test (not (under-way-again ?r)))  ; (slowing her again after she got under way looped, seed 24)
   (test (or (eq ?sit overtaking) (slow-helps ?rg ?tb ?xh ?xs ?h ?bs)))
   =>
   (modify ?e (speed (blocked-speed ?sit ?bs ?xs)) (rules (add-rule ?r colreg-course-blocked-slow))))
