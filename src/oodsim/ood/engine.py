@@ -21,10 +21,11 @@ import clips
 import numpy as np
 
 from ..errors import UserError
-from .facts import (BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
+from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
                     changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
-from .native import FactWriter
+from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
+from .quiet import PAIR_TEMPLATES, QuietContacts, soundness
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
     from clips._clips import ffi as _ffi, lib as _lib
@@ -224,7 +225,7 @@ def _problems(text: str, shown: dict[str, str]) -> list[RuleProblem]:
     return out
 
 
-_NONE = (np.empty((0, 0)), np.empty((0, 0)), np.empty((2, 0)), np.empty(0, dtype=bool))  # no rows to compare
+_NONE = (np.empty((0, 0)), np.empty((0, 0)), np.empty((2, 0)), np.empty(0, dtype=bool), ALL_ROWS)  # no rows to compare
 
 
 def _gather(items: list, src: np.ndarray) -> list:
@@ -274,6 +275,7 @@ class _FactTable:
         self.ptrs = np.zeros(0, dtype=np.int64)  # the facts' C pointers (for the compiled writer)
         self.last = np.zeros((0, len(self.num_slots)))
         self.last_sym: list = []
+        self.live = ALL_ROWS  # the rows the deadband test reads (quiet contacts: ood/quiet.py)
 
     @property
     def facts(self) -> list:
@@ -333,7 +335,7 @@ class _FactTable:
 
     def deadband(self, frame: Frame) -> tuple:
         """changed_cells' arguments for a prepared frame."""
-        return frame.num, self.last, self.tol, self.ang
+        return frame.num, self.last, self.tol, self.ang, self.live
 
     def quiet(self, frame: Frame | None) -> bool:
         """No symbol of the frame changed (None: no facts); the numbers are checked apart."""
@@ -507,7 +509,7 @@ class OODEngine:
     def __init__(self, world: str = "open", extra_rule_files: Iterable[str | Path] = (),
                  builtin: bool = True, params: Mapping[str, float] | None = None,
                  resolution: Mapping[str, float] | float | None = None, avoidance: str | None = None,
-                 air: bool = False):
+                 air: bool = False, quiet_contacts: bool = True):
         if world not in WORLD_RULE_FILES:
             raise UserError(f"world: unknown world {world!r} (expected one of {', '.join(WORLD_RULE_FILES)})")
         if avoidance is not None and avoidance not in AVOIDANCE:
@@ -534,6 +536,7 @@ class OODEngine:
         if builtin:
             for fname in world_rule_files(world, avoidance, air):
                 self._load(RULES_DIR / fname, fname)
+        self._builtin_rules = {r.name: str(r) for r in self.env.rules()} if builtin else {}
         for p in extra_rule_files:
             self._load(Path(p), str(p))
         self.env.reset()
@@ -565,6 +568,11 @@ class OODEngine:
         changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
         FactWriter.load()
         self._tune_unread_positions()
+        self.quiet_contacts = quiet_contacts  # leave contacts no rule can match unwritten (ood/quiet.py)
+        self._quiet: QuietContacts | None = None
+        self.quiet_reason = "not yet tuned"  # why the gate is off (None: on)
+        self._last_contacts: Frame | None = None  # the contact frame last written (for flush_quiet)
+        self._tune_quiet_contacts()
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
         self._air_facts = False
@@ -636,6 +644,11 @@ class OODEngine:
                 zones = None if zones is None else zones.rows(ood[zones.own])
         else:
             self._ood = None
+        if self._quiet is not None and contacts is not None and len(contacts):
+            self._contacts.live = self._quiet.mark(contacts, ships, shore, zones)
+        else:
+            self._contacts.live = ALL_ROWS
+        self._last_contacts = contacts
         return self._sync_tables((self._ships, ships), (self._contacts, contacts), (self._shore, shore),
                                  (self._zones, zones))
 
@@ -644,7 +657,7 @@ class OODEngine:
         (ta, fa), (tb, fb), (tc, fc), (td, fd) = a, b, c, d
         k = self._sync_key
         if (k is not None and fa is k[0] and fb is k[1] and fc is k[2] and fd is k[3] and ta.last is k[4]
-                and tb.last is k[5] and tc.last is k[6] and td.last is k[7]):
+                and tb.last is k[5] and tc.last is k[6] and td.last is k[7] and tb.live is k[10]):
             pa, pb, pc, pd = k[8]  # the same frames as last cycle, nothing re-keyed since: as prepared then
             args = k[9]
         else:
@@ -655,7 +668,7 @@ class OODEngine:
                 self._cells = np.empty(2 * size, dtype=np.int64)
             args = (self._cells, *(ta.deadband(fa) if pa else _NONE), *(tb.deadband(fb) if pb else _NONE),
                     *(tc.deadband(fc) if pc else _NONE), *(td.deadband(fd) if pd else _NONE))
-            self._sync_key = (fa, fb, fc, fd, ta.last, tb.last, tc.last, td.last, (pa, pb, pc, pd), args)
+            self._sync_key = (fa, fb, fc, fd, ta.last, tb.last, tc.last, td.last, (pa, pb, pc, pd), args, tb.live)
         cells = args[0]
         end = changed_cells4(*args)
         if end == 4 and ta.quiet(fa) and tb.quiet(fb) and tc.quiet(fc) and td.quiet(fd):
@@ -677,8 +690,9 @@ class OODEngine:
         a ship's ordered heading or speed (at most one per ship).  Each table is a dict of arrays
         (see docs/rules.md) or a ready `Frame` (the simulation's fast path).  Air entities' orders,
         launches and notices of the cycle are left in `air_orders`, `launches` and `notices`."""
-        if self._touched:  # a file or the console may have added rules that read positions
+        if self._touched:  # a file or the console may have added rules that read positions or contacts
             self._tune_unread_positions()
+            self._tune_quiet_contacts()
         self._set_now(float(t))
         if not isinstance(ships, Frame):
             ships = ship_frame(ships)
@@ -732,6 +746,37 @@ class OODEngine:
             tab.tol[0, c] = self.resolution.get(slot, 0.0) if read else max(UNREAD_POSITION_YD,
                                                                                self.resolution.get(slot, 0.0))
         self.positions_tracked = read  # x/y written to their resolution
+
+    def _tune_quiet_contacts(self) -> None:
+        """Turn the quiet-contact gate on when the loaded rules allow it (quiet.soundness), with the
+        risk flag's limits as CLIPS has them now."""
+        self._quiet = None
+        tab = self._contacts
+        if not self.quiet_contacts:
+            self.quiet_reason = "turned off"
+        elif tab.writer is None:
+            self.quiet_reason = "no compiled fact writer"
+        else:
+            self.quiet_reason = soundness({r.name: str(r) for r in self.env.rules()},
+                                          {f.name: str(f) for f in self.env.functions()}, self._builtin_rules)
+        if self.quiet_reason is None:
+            limits = {}
+            for name in ("act-range", "cpa-risk", "tcpa-act", "goal-slow-range"):
+                g = self.env.find_global(name)
+                if g is None or not isinstance(g.value, (int, float)):
+                    self.quiet_reason = f"no number ?*{name}*"
+                    return
+                limits[name] = float(g.value)
+            goal_tol = float(self._ships.tol[0, self._ships.num_slots.index("goal-range")])
+            self._quiet = QuietContacts(PairReader(self._cenv, tab.writer, PAIR_TEMPLATES), limits, tab.tol,
+                                        goal_tol)
+
+    def flush_quiet(self) -> None:
+        """Write the quiet contacts too (for someone reading the facts: a console, `facts()`); they
+        match no rule, so nothing fires."""
+        frame, tab = self._last_contacts, self._contacts
+        if self._quiet is not None and frame is not None and len(frame) and tab.live is not ALL_ROWS:
+            self.facts_written += tab.apply(frame, changed_cells(frame.num, tab.last, tab.tol, tab.ang))
 
     def run_rules(self) -> int:
         """Run the agenda to the end (CLIPS `run`, at most MAX_FIRINGS_PER_CYCLE); returns the rules fired."""
@@ -824,6 +869,7 @@ class OODEngine:
     # ------------------------------------------------------------------ inspection
     def facts(self, template: str | None = None) -> list[str]:
         """Current facts as CLIPS text, optionally of one template."""
+        self.flush_quiet()
         facts = self.env.facts() if template is None else self.env.find_template(template).facts()
         out = []
         for f in facts:
@@ -867,6 +913,7 @@ class OODEngine:
     def reset(self):
         """Back to the loaded rules with no facts and no memory."""
         self._touched = True
+        self._last_contacts = None
         self.env.reset()
         for tbl in self._tables:
             tbl.forget()
@@ -932,6 +979,7 @@ class OODEngine:
         CLIPS's error message; True if it worked).  Facts Python owns that it retracted come back
         next cycle."""
         self._touched = True
+        self.flush_quiet()
         self._cap.errors.clear()
         ok, value = True, None
         try:

@@ -113,23 +113,30 @@ def clean(num):
     return num
 
 
-def changed_cells(num, last, tol, angle):
+ALL_ROWS = np.zeros(0, dtype=np.bool_)  # changed_cells' `live`: every row
+
+
+def changed_cells(num, last, tol, angle, live=ALL_ROWS):
     """Cells (row * columns + column) of `num` that moved beyond their tolerance from `last`; `last`
     takes the new values of those cells.  `tol` per column: absolute (1-D), or (2, columns) rows
     absolute and per unit of the row's first number (a contact's range).  Angle columns compare
-    the short way round."""
+    the short way round.  `live` (one bool per row, or empty for all): rows outside it are neither
+    compared nor written (quiet contacts, ood/quiet.py)."""
     tol = np.asarray(tol, dtype=float)
     if tol.ndim == 1:
         tol = np.vstack([tol, np.zeros_like(tol)])
     out = np.empty(num.size, dtype=np.int64)
-    return out[:_changed_into(num, last, tol, angle, out, 0)]
+    return out[:_changed_into(num, last, tol, angle, live, out, 0)]
 
 
 @njit(cache=True)
-def _changed_into(num, last, tol, angle, out, m):
+def _changed_into(num, last, tol, angle, live, out, m):
     """changed_cells into out[m:]; returns the end of what was written."""
     n, k = num.shape
+    every = live.shape[0] == 0
     for r in range(n):
+        if not every and not live[r]:
+            continue
         for c in range(k):
             d = num[r, c] - last[r, c]
             if angle[c]:  # (d + 180) % 360 - 180, without the modulo when d + 180 is in (0, 360)
@@ -143,17 +150,17 @@ def _changed_into(num, last, tol, angle, out, m):
 
 
 @njit(cache=True)
-def changed_cells4(out, n0, l0, t0, a0, n1, l1, t1, a1, n2, l2, t2, a2, n3, l3, t3, a3):
+def changed_cells4(out, n0, l0, t0, a0, v0, n1, l1, t1, a1, v1, n2, l2, t2, a2, v2, n3, l3, t3, a3, v3):
     """changed_cells of four tables in one call, into `out` (at least 4 + all their cells long):
     [m0, m1, m2, m3, the m0 cells of table 0, ...]; returns how much of `out` that is."""
     m = 4
-    e = _changed_into(n0, l0, t0, a0, out, m)
+    e = _changed_into(n0, l0, t0, a0, v0, out, m)
     out[0], m = e - m, e
-    e = _changed_into(n1, l1, t1, a1, out, m)
+    e = _changed_into(n1, l1, t1, a1, v1, out, m)
     out[1], m = e - m, e
-    e = _changed_into(n2, l2, t2, a2, out, m)
+    e = _changed_into(n2, l2, t2, a2, v2, out, m)
     out[2], m = e - m, e
-    e = _changed_into(n3, l3, t3, a3, out, m)
+    e = _changed_into(n3, l3, t3, a3, v3, out, m)
     out[3], m = e - m, e
     return m
 

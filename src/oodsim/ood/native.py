@@ -26,6 +26,7 @@ try:
 except ImportError:  # pragma: no cover - other clipspy layouts: the engine writes through Python
     _clips = _ffi = _lib = None
 _C_FUNCTIONS = ("FMSetFact", "FMPutSlotFloat", "FMModify", "FBPutSlotCLIPSLexeme", "FBPutSlotFloat", "FBAssert")
+_WALK_FUNCTIONS = ("GetNextFactInTemplate", "GetFactSlot")
 _SO = None
 
 
@@ -70,6 +71,15 @@ def _call_put_ptr(typingctx, fn, a, b, c):
         res = builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1], args[2], args[3]])
         return builder.sext(res, _I64)
     return types.int64(types.int64, types.int64, types.int64, types.int64), codegen
+
+
+@intrinsic
+def _call2p(typingctx, fn, a, b):
+    """fn(a, b) for GetNextFactInTemplate: two pointers, returning a pointer."""
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_I64, [_I64, _I64])
+        return builder.call(builder.inttoptr(args[0], fnty.as_pointer()), [args[1], args[2]])
+    return types.int64(types.int64, types.int64, types.int64), codegen
 
 
 @intrinsic
@@ -119,6 +129,30 @@ def _assert_rows(fns, fb, lex_names, lex, num_names, num, out):
         if out[r] == 0:
             return -(1 + r)
     return num.shape[0]
+
+
+@njit(cache=True)
+def _pair_codes(fns, templates, own_name, other_name, lexemes, index, n, value, out):
+    """out[:m] = index[i] * n + index[j] for every fact of `templates` (Deftemplate pointers) whose
+    own and other slots hold lexemes[i] and lexemes[j] (sorted pointers; `index`: their ship rows);
+    returns m, or -1 when `out` is too short.  `value` is the CLIPSValue GetFactSlot fills in."""
+    at = value.ctypes.data
+    nl = lexemes.shape[0]
+    m = 0
+    for t in range(templates.shape[0]):
+        f = _call2p(fns[0], templates[t], 0)
+        while f != 0:
+            if _call_put_ptr(fns[1], f, own_name, at) == 0:
+                i = np.searchsorted(lexemes, value[0])
+                if i < nl and lexemes[i] == value[0] and _call_put_ptr(fns[1], f, other_name, at) == 0:
+                    j = np.searchsorted(lexemes, value[0])
+                    if j < nl and lexemes[j] == value[0]:
+                        if m == out.shape[0]:
+                            return -1
+                        out[m] = index[i] * n + index[j]
+                        m += 1
+            f = _call2p(fns[0], templates[t], f)
+    return m
 
 
 def address(cdata) -> int:
@@ -176,3 +210,34 @@ class FactWriter:
             _write_numbers(np.zeros(6, dtype=np.int64), 0, none, none, none, 1, np.zeros((0, 1)))
             _assert_rows(np.zeros(6, dtype=np.int64), 0, none, np.zeros((0, 0), dtype=np.int64), none,
                          np.zeros((0, 0)), none)
+
+
+class PairReader:
+    """The (own, other) pairs that facts of some templates name, read from compiled code: as the
+    codes own * n + other of a frame's ship list (GetNextFactInTemplate, GetFactSlot; APG 4.4)."""
+
+    def __init__(self, env, writer: FactWriter, templates: tuple[str, ...]):
+        so = _so()
+        self.fns = np.array([ctypes.cast(getattr(so, f), ctypes.c_void_p).value for f in _WALK_FUNCTIONS],
+                            dtype=np.int64)
+        found = [_lib.FindDeftemplate(env, t.encode()) for t in templates]
+        self.templates = np.array([address(t) for t in found if t != _ffi.NULL], dtype=np.int64)
+        self._names = [_ffi.new("char[]", b"own"), _ffi.new("char[]", b"other")]
+        self.own_name, self.other_name = (address(s) for s in self._names)
+        self.writer = writer  # its retained symbols: a pointer stays the id's while we hold it
+        self.value = np.zeros(2, dtype=np.int64)
+        self.out = np.empty(1024, dtype=np.int64)
+        self._space, self._lexemes, self._index = None, None, None
+
+    def codes(self, space) -> np.ndarray:
+        """Sorted unique codes of the pairs whose both ships are in `space` (a sequence of ids)."""
+        if space is not self._space:
+            ptrs = np.array([self.writer.lexeme(str(i)) for i in space], dtype=np.int64)
+            order = np.argsort(ptrs, kind="stable")
+            self._space, self._lexemes, self._index = space, ptrs[order], order.astype(np.int64)
+        while True:
+            m = _pair_codes(self.fns, self.templates, self.own_name, self.other_name, self._lexemes,
+                            self._index, len(space), self.value, self.out)
+            if m >= 0:
+                return np.unique(self.out[:m])
+            self.out = np.empty(2 * self.out.shape[0], dtype=np.int64)

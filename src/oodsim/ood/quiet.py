@@ -1,0 +1,153 @@
+"""Quiet contacts: contact facts no loaded rule can match this cycle, so left as they were.
+
+In a big fleet most contacts are far from any risk of collision, yet their TCPA, bearings and CPA
+drift past the deadbands every few seconds, and each rewrite costs CLIPS ~19 us of pattern matching
+(a modify re-matches every contact pattern, whichever slot changed).  Of a 10,000-ship split fleet's
+contact writes, 85 % were of such contacts (docs/benchmarks.md, seventh session).
+
+Every built-in rule that reads a contact either joins it with a fact about the same pair (`risk`,
+`encounter`, `course-blocked`, `resume`, `slow-risk`), or is one of two gated by the contact's own
+numbers: `colreg-contact-risk-flag` (range < act-range, CPA < cpa-risk, 0 <= TCPA < tcpa-act) and
+`transit-goal-slow-risk-flag` (own ship inside goal-slow-range of her goal).  The shore and zone
+rules scan all of a ship's contacts (`contacts-cpa-min`), but only for ships with shore or zone
+facts.  So a contact is *live*, and written as before, when its pair has such a fact, when its own
+ship has a shore or zone fact or is near her goal, or when its numbers are within twice their
+deadband of the risk flag's limits; the others are *quiet*: not written.
+
+A quiet contact's facts stay as last written, and those did not flag a risk (else the risk fact
+would make it live), so no rule fires on them; once live, everything that moved beyond its
+deadband is written.  `soundness` checks the loaded rules for exactly this shape (a user rule or
+function that reads contacts any other way turns the gate off), and is run again whenever a file
+or console changes the rules.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+from numba import njit
+
+from .facts import ALL_ROWS, CONTACT, SHIP, Frame
+
+PAIR_TEMPLATES = ("risk", "encounter", "course-blocked", "resume", "slow-risk")
+RISK_FLAG, SLOW_RISK_FLAG = "colreg-contact-risk-flag", "transit-goal-slow-risk-flag"
+GOAL_MARGIN_YD = 100.0  # near her goal: within goal-slow-range + this (+ twice goal-range's deadband)
+MARGIN = 2.0  # live within this many deadbands of the risk flag's limits
+
+_RANGE, _CPA, _TCPA = (CONTACT.num_slots.index(s) for s in ("range", "cpa", "tcpa"))
+_GOAL_RANGE = SHIP.num_slots.index("goal-range")
+_CONTACT_PATTERN = re.compile(r"\(contact\s")
+_PAIRED_CONTACT = re.compile(r"(\(not\s+)?\(contact \(own (\?[\w-]+)\) \(other (\?[\w-]+)\)")
+_FACT_QUERY = re.compile(r"\(\(\?[\w-]+ contact\)|fact-slot-value")
+_STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
+
+
+def _enclosing(text: str, pos: int) -> list[str]:
+    """The head words of the lists enclosing `pos` (strings blanked), outermost first."""
+    stack: list[str] = []
+    for m in re.finditer(r"\(\s*([^\s()]*)|\)", text[:pos]):
+        if m.group(0) == ")":
+            if stack:
+                stack.pop()
+        else:
+            stack.append(m.group(1))
+    return stack
+
+
+def _paired(lhs: str, own: str, other: str) -> bool:
+    """A conjunctive pattern (top level, or in a logical CE) on one of PAIR_TEMPLATES with these
+    own and other variables."""
+    pat = re.compile(r"\((?:" + "|".join(PAIR_TEMPLATES) + r") \(own " + re.escape(own) + r"\) \(other "
+                     + re.escape(other) + r"\)")
+    return any(_enclosing(lhs, m.start())[1:] in ([], ["logical"]) for m in pat.finditer(lhs))
+
+
+def _calls(text: str, names: set[str]) -> bool:
+    return any(f"({n} " in text or f"({n})" in text for n in names)
+
+
+def soundness(rules: dict[str, str], functions: dict[str, str], builtin: dict[str, str]) -> str | None:
+    """None if quiet contacts cannot change what these rules do, else why not.  `rules` and
+    `functions`: name -> CLIPS text; `builtin`: the built-in rules' texts as loaded (the rules
+    that are not plainly paired must be exactly those)."""
+    blank = {n: _STRING.sub('""', t) for n, t in builtin.items()}
+    rules = {n: _STRING.sub('""', t) for n, t in rules.items()}
+    functions = {n: _STRING.sub('""', t) for n, t in functions.items()}
+    scanning = {n for n, t in functions.items() if _FACT_QUERY.search(t)}
+    grew = True
+    while grew:  # ... and every function that calls one of them
+        more = {n for n, t in functions.items() if n not in scanning and _calls(t, scanning)}
+        grew, scanning = bool(more), scanning | more
+    for name, text in rules.items():
+        lhs = text.split("=>", 1)[0]
+        if _FACT_QUERY.search(text) or _calls(text, scanning):
+            if blank.get(name) != text:
+                return f"rule {name} reads contacts through a fact query"
+            continue  # a built-in shore or zone rule: its ships' contacts are all live
+        if name in (RISK_FLAG, SLOW_RISK_FLAG):
+            if blank.get(name) != text:
+                return f"rule {name} is not the built-in one"
+            continue
+        found = _PAIRED_CONTACT.findall(lhs)
+        if len(found) != len(_CONTACT_PATTERN.findall(lhs)):
+            return f"rule {name} matches contacts in a form the gate does not read"
+        for _, own, other in found:
+            if not _paired(lhs, own, other):
+                return f"rule {name} reads a contact without a fact about the pair"
+    if any("(bind ?*" in t for n, t in rules.items() if blank.get(n) != t) \
+            or any("(bind ?*" in t for t in functions.values()):
+        return "a rule or function sets a global (the risk flag's limits could move)"
+    return None
+
+
+@njit(cache=True)
+def _mark_live(codes, own, num, own_all, pairs, act_range, cpa_risk, tcpa_act, tol, margin, live):
+    """live[r]: contact row r must be kept up to date (see the module docstring)."""
+    npairs = pairs.shape[0]
+    for r in range(codes.shape[0]):
+        if own_all[own[r]]:
+            live[r] = True
+            continue
+        j = np.searchsorted(pairs, codes[r])
+        if j < npairs and pairs[j] == codes[r]:
+            live[r] = True
+            continue
+        rg = num[r, _RANGE]
+        a = abs(rg)
+        live[r] = (rg < act_range + margin * (tol[0, _RANGE] + tol[1, _RANGE] * a)
+                   and num[r, _CPA] < cpa_risk + margin * (tol[0, _CPA] + tol[1, _CPA] * a)
+                   and num[r, _TCPA] > -margin * (tol[0, _TCPA] + tol[1, _TCPA] * a)
+                   and num[r, _TCPA] < tcpa_act + margin * (tol[0, _TCPA] + tol[1, _TCPA] * a))
+
+
+class QuietContacts:
+    """Marks this cycle's live contact rows, given the pairs with facts (a `PairReader`)."""
+
+    def __init__(self, reader, limits: dict[str, float], tol: np.ndarray, goal_tol: float):
+        self.reader = reader
+        self.act_range, self.cpa_risk = limits["act-range"], limits["cpa-risk"]
+        self.tcpa_act = limits["tcpa-act"]
+        self.near_goal = limits["goal-slow-range"] + GOAL_MARGIN_YD + MARGIN * goal_tol
+        self.tol = tol
+        self.live = np.ones(0, dtype=np.bool_)
+        self.quiet_rows = 0  # this cycle's (a measure)
+
+    def mark(self, contacts: Frame, ships: Frame, shore: Frame | None, zones: Frame | None) -> np.ndarray:
+        """The live mask of the contact frame's rows (a kept buffer, refilled in place); ALL_ROWS for a
+        frame without pair codes."""
+        if contacts.codes is None or contacts.own is None or contacts.space is None:
+            self.quiet_rows = 0
+            return ALL_ROWS
+        n = len(contacts)
+        if self.live.shape[0] != n:
+            self.live = np.ones(n, dtype=np.bool_)
+        own_all = ships.num[:, _GOAL_RANGE] < self.near_goal
+        for f in (shore, zones):
+            if f is not None and len(f):
+                own_all[f.own] = True
+        pairs = self.reader.codes(contacts.space)
+        _mark_live(contacts.codes(), contacts.own, contacts.num, own_all, pairs, self.act_range,
+                   self.cpa_risk, self.tcpa_act, self.tol, MARGIN, self.live)
+        self.quiet_rows = n - int(self.live.sum())
+        return self.live
