@@ -25,7 +25,7 @@ from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, TH
                     changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
-from .quiet import PAIR_TEMPLATES, QuietContacts, soundness
+from .quiet import READ_BACK, QuietContacts, soundness
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
     from clips._clips import ffi as _ffi, lib as _lib
@@ -644,8 +644,8 @@ class OODEngine:
                 zones = None if zones is None else zones.rows(ood[zones.own])
         else:
             self._ood = None
-        if self._quiet is not None and contacts is not None and len(contacts):
-            self._contacts.live = self._quiet.mark(contacts, ships, shore, zones)
+        if self._quiet is not None and contacts is not None and len(contacts) and self._contacts.prepare(contacts):
+            self._contacts.live = self._quiet.mark(contacts, self._contacts.last, ships, shore, zones)
         else:
             self._contacts.live = ALL_ROWS
         self._last_contacts = contacts
@@ -768,7 +768,7 @@ class OODEngine:
                     return
                 limits[name] = float(g.value)
             goal_tol = float(self._ships.tol[0, self._ships.num_slots.index("goal-range")])
-            self._quiet = QuietContacts(PairReader(self._cenv, tab.writer, PAIR_TEMPLATES), limits, tab.tol,
+            self._quiet = QuietContacts(PairReader(self._cenv, tab.writer, READ_BACK), limits, tab.tol,
                                         goal_tol)
 
     def flush_quiet(self) -> None:

@@ -31,7 +31,11 @@ from numba import njit
 from .facts import ALL_ROWS, CONTACT, SHIP, Frame
 
 PAIR_TEMPLATES = ("risk", "encounter", "course-blocked", "resume", "slow-risk")
-RISK_FLAG, SLOW_RISK_FLAG = "colreg-contact-risk-flag", "transit-goal-slow-risk-flag"
+# A risk fact exists exactly while the contact as written meets the flag's limits (the flag asserts it,
+# colreg-contact-risk-clear retracts it), so that test is made on the written numbers instead of
+# reading the risk facts back; the others are read back (PairReader).
+READ_BACK = tuple(t for t in PAIR_TEMPLATES if t != "risk")
+RISK_FLAG, RISK_CLEAR, SLOW_RISK_FLAG = "colreg-contact-risk-flag", "colreg-contact-risk-clear", "transit-goal-slow-risk-flag"
 GOAL_MARGIN_YD = 100.0  # near her goal: within goal-slow-range + this (+ twice goal-range's deadband)
 MARGIN = 2.0  # live within this many deadbands of the risk flag's limits
 
@@ -85,40 +89,52 @@ def soundness(rules: dict[str, str], functions: dict[str, str], builtin: dict[st
             if blank.get(name) != text:
                 return f"rule {name} reads contacts through a fact query"
             continue  # a built-in shore or zone rule: its ships' contacts are all live
-        if name in (RISK_FLAG, SLOW_RISK_FLAG):
+        if name in (RISK_FLAG, RISK_CLEAR, SLOW_RISK_FLAG):
             if blank.get(name) != text:
                 return f"rule {name} is not the built-in one"
             continue
+        if blank.get(name) != text and "(risk " in text.split("=>", 1)[-1]:
+            return f"rule {name} asserts or changes risk facts"
         found = _PAIRED_CONTACT.findall(lhs)
         if len(found) != len(_CONTACT_PATTERN.findall(lhs)):
             return f"rule {name} matches contacts in a form the gate does not read"
         for _, own, other in found:
             if not _paired(lhs, own, other):
                 return f"rule {name} reads a contact without a fact about the pair"
+    if RISK_FLAG not in rules or RISK_CLEAR not in rules:
+        return "the risk flag's rules are not loaded"
+    if any("(risk " in t for t in functions.values()):
+        return "a function asserts or changes risk facts"
     if any("(bind ?*" in t for n, t in rules.items() if blank.get(n) != t) \
             or any("(bind ?*" in t for t in functions.values()):
         return "a rule or function sets a global (the risk flag's limits could move)"
     return None
 
 
+@njit(cache=True, inline="always")
+def _near_risk(rg, cpa, tcpa, act_range, cpa_risk, tcpa_act, tr, tc, tt):
+    """The risk flag's test on one contact's range, CPA and TCPA, widened by tr, tc, tt."""
+    return rg < act_range + tr and cpa < cpa_risk + tc and -tt <= tcpa < tcpa_act + tt
+
+
 @njit(cache=True)
-def _mark_live(codes, own, num, own_all, pairs, act_range, cpa_risk, tcpa_act, tol, margin, live):
-    """live[r]: contact row r must be kept up to date (see the module docstring)."""
+def _mark_live(codes, own, num, last, own_all, pairs, act_range, cpa_risk, tcpa_act, tol, margin, live):
+    """live[r]: contact row r must be kept up to date (see the module docstring).  `last`: the rows
+    as written (a risk fact exists where they meet the flag's limits)."""
     npairs = pairs.shape[0]
-    for r in range(codes.shape[0]):
-        if own_all[own[r]]:
-            live[r] = True
-            continue
-        j = np.searchsorted(pairs, codes[r])
-        if j < npairs and pairs[j] == codes[r]:
-            live[r] = True
-            continue
+    r0, r1, c0, c1, t0, t1 = (tol[0, _RANGE], tol[1, _RANGE], tol[0, _CPA], tol[1, _CPA], tol[0, _TCPA],
+                              tol[1, _TCPA])
+    j = 0
+    for r in range(codes.shape[0]):  # codes and pairs both increase: one merge pass
+        while j < npairs and pairs[j] < codes[r]:
+            j += 1
         rg = num[r, _RANGE]
         a = abs(rg)
-        live[r] = (rg < act_range + margin * (tol[0, _RANGE] + tol[1, _RANGE] * a)
-                   and num[r, _CPA] < cpa_risk + margin * (tol[0, _CPA] + tol[1, _CPA] * a)
-                   and num[r, _TCPA] > -margin * (tol[0, _TCPA] + tol[1, _TCPA] * a)
-                   and num[r, _TCPA] < tcpa_act + margin * (tol[0, _TCPA] + tol[1, _TCPA] * a))
+        live[r] = ((j < npairs and pairs[j] == codes[r]) or own_all[own[r]]
+                   or _near_risk(last[r, _RANGE], last[r, _CPA], last[r, _TCPA], act_range, cpa_risk, tcpa_act,
+                                 0.0, 0.0, 0.0)
+                   or _near_risk(rg, num[r, _CPA], num[r, _TCPA], act_range, cpa_risk, tcpa_act,
+                                 margin * (r0 + r1 * a), margin * (c0 + c1 * a), margin * (t0 + t1 * a)))
 
 
 class QuietContacts:
@@ -133,9 +149,10 @@ class QuietContacts:
         self.live = np.ones(0, dtype=np.bool_)
         self.quiet_rows = 0  # this cycle's (a measure)
 
-    def mark(self, contacts: Frame, ships: Frame, shore: Frame | None, zones: Frame | None) -> np.ndarray:
-        """The live mask of the contact frame's rows (a kept buffer, refilled in place); ALL_ROWS for a
-        frame without pair codes."""
+    def mark(self, contacts: Frame, last: np.ndarray, ships: Frame, shore: Frame | None,
+             zones: Frame | None) -> np.ndarray:
+        """The live mask of the contact frame's rows (a kept buffer, refilled in place), `last` the
+        rows as written; ALL_ROWS for a frame without pair codes or where every own ship is live."""
         if contacts.codes is None or contacts.own is None or contacts.space is None:
             self.quiet_rows = 0
             return ALL_ROWS
@@ -146,8 +163,11 @@ class QuietContacts:
         for f in (shore, zones):
             if f is not None and len(f):
                 own_all[f.own] = True
+        if own_all[contacts.own].all():  # e.g. the lake: every ship has shore facts
+            self.quiet_rows = 0
+            return ALL_ROWS
         pairs = self.reader.codes(contacts.space)
-        _mark_live(contacts.codes(), contacts.own, contacts.num, own_all, pairs, self.act_range,
+        _mark_live(contacts.codes(), contacts.own, contacts.num, last, own_all, pairs, self.act_range,
                    self.cpa_risk, self.tcpa_act, self.tol, MARGIN, self.live)
         self.quiet_rows = n - int(self.live.sum())
         return self.live
