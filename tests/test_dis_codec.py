@@ -117,6 +117,38 @@ def test_round_trip_keeps_every_field():
         assert back == pdu
 
 
+def test_our_streams_give_opendis_streams_bytes_and_fields():
+    """dis/streams.py against opendis's DataOutputStream and DataInputStream: the same bytes out, the
+    same fields in, for all three kinds (with variable parameters on the Entity State)."""
+    import io
+    from opendis import dis7
+    from opendis.DataInputStream import DataInputStream
+    from opendis.DataOutputStream import DataOutputStream
+    from oodsim.dis.streams import PackingOutputStream, UnpackingInputStream
+
+    es = codec._to_opendis(entity_state_pdu())
+    vp = dis7.VariableParameter()
+    vp.recordType, vp.variableParameterFields1, vp.variableParameterFields2 = 1, 2.5, 7
+    es.variableParameters = [vp]
+    fire = codec._to_opendis(Fire(EntityId(1, 2, 3), EntityId(0, 0, 0), EntityId(1, 2, 4), (1, 2, 9),
+                                  (1.5, 2.5, 3.5), munition()))
+    det = codec._to_opendis(Detonation(EntityId(1, 2, 3), EntityId(4, 5, 6), EntityId(1, 2, 4), (1, 2, 9),
+                                       (1.5, 2.5, 3.5), munition(), enums.DET_NONE))
+    for p in (es, fire, det):
+        buf, ours = io.BytesIO(), PackingOutputStream()
+        p.serialize(DataOutputStream(buf))
+        p.serialize(ours)
+        data = ours.getvalue()
+        assert data == buf.getvalue() and len(data) > 90
+        a, b = type(p)(), type(p)()
+        a.parse(DataInputStream(io.BytesIO(data)))
+        b.parse(UnpackingInputStream(data))
+        assert codec._from_opendis(p.pduType, a, codec.peek_header(data)) == \
+            codec._from_opendis(p.pduType, b, codec.peek_header(data))
+        with pytest.raises(struct.error):
+            type(p)().parse(UnpackingInputStream(data[:-3]))  # short: as opendis's stream fails
+
+
 def test_bundled_pdus_split_by_their_lengths():
     """PDU bundling: several PDUs in one datagram are read back to back by each header's length."""
     es = codec.encode(entity_state_pdu())

@@ -11,17 +11,14 @@ turns every failure into :class:`DecodeError` with a counted reason.
 
 from __future__ import annotations
 
-import io
 import math
 import struct
 
 from opendis import dis7
-from opendis.DataInputStream import DataInputStream
-from opendis.DataOutputStream import DataOutputStream
-
 from . import enums
 from .enums import EntityType
 from .pdus import Detonation, EntityId, EntityState, Fire, Header, Munition, Pdu
+from .streams import PackingOutputStream, UnpackingInputStream
 
 _HEADER = struct.Struct(">BBBBIHBB")  # 6.2.66: version, exercise, type, family, timestamp, length, status, pad
 
@@ -153,12 +150,12 @@ def encode(pdu: Pdu) -> bytes:
 
 
 def _serialize(p, pdu: Pdu) -> bytes:
-    buf = io.BytesIO()
+    out = PackingOutputStream()
     try:
-        p.serialize(DataOutputStream(buf))
+        p.serialize(out)
+        data = bytearray(out.getvalue())
     except struct.error as exc:  # a field out of its integer range
         raise ValueError(f"cannot encode {type(pdu).__name__}: {exc}") from None
-    data = bytearray(buf.getvalue())
     struct.pack_into(">H", data, 8, len(data))
     return bytes(data)
 
@@ -249,7 +246,7 @@ def decode_pdu(header: Header, data: bytes) -> Pdu:
     else:
         p = dis7.FirePdu() if kind == enums.PDU_FIRE else dis7.DetonationPdu()
     try:
-        p.parse(DataInputStream(io.BytesIO(data)))
+        p.parse(UnpackingInputStream(data))
     except (struct.error, ValueError, IndexError, TypeError) as exc:  # opendis raises these on odd bytes
         raise DecodeError("malformed", f"opendis: {exc}") from None
     try:
