@@ -22,7 +22,8 @@ import numpy as np
 
 from ..errors import UserError
 from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
-                    changed_cells4, contact_frame, keyed_frame, ship_frame, shore_frame, zone_frame)
+                    carry_rows, changed_cells4, contact_frame, keyed_frame, match_sorted, ship_frame, shore_frame,
+                    zone_frame)
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 from .quiet import READ_BACK, QuietContacts, soundness
@@ -421,12 +422,9 @@ class _FactTable:
     def _rekey_codes(self, frame: Frame, codes: np.ndarray):
         """_rekey for frames with codes: a sorted search of the new codes among the old, Python work
         only for the facts that come and go (the usual change in a big fleet: a few contacts a cycle)."""
-        old, new = self.codes, codes
-        pos = np.minimum(np.searchsorted(old, new), max(len(old) - 1, 0))
-        hit = old[pos] == new if len(old) else np.zeros(len(new), dtype=bool)
-        src = np.where(hit, pos, -1)
-        stays = np.zeros(len(old), dtype=bool)
-        stays[src[hit]] = True
+        src = np.empty(len(codes), dtype=np.int64)
+        stays = np.zeros(len(self.codes), dtype=np.bool_)
+        match_sorted(self.codes, codes, src, stays)
         same_sym = frame.sym_key is not None and frame.sym_key is self.sym_key  # kept rows: the same symbols
         self._carry(src, np.flatnonzero(~stays).tolist(), frame.num, frame.sym, frame.key, same_sym)
         self.keys, self.index = [], None
@@ -452,13 +450,10 @@ class _FactTable:
             _release(f)
             store[s] = None
             free.append(s)
-        kept = src >= 0
-        last = num.copy()
-        last[kept] = self.last[src[kept]]
+        last = np.empty_like(num)
         slot = np.empty(len(src), dtype=np.int64)
-        slot[kept] = self.slot[src[kept]]
-        ptrs = np.zeros(len(src), dtype=np.int64)
-        ptrs[kept] = self.ptrs[src[kept]]
+        ptrs = np.empty(len(src), dtype=np.int64)
+        carry_rows(src, num, self.last, self.slot, self.ptrs, last, slot, ptrs)
         last_sym = sym if same_sym else _gather(self.last_sym, src)
         if added:
             if self.writer is not None:  # one compiled call for all the new facts

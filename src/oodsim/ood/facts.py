@@ -165,6 +165,40 @@ def changed_cells4(out, n0, l0, t0, a0, v0, n1, l1, t1, a1, v1, n2, l2, t2, a2, 
     return m
 
 
+@njit(cache=True)
+def match_sorted(old, new, src, stays):
+    """src[j] = i where old[i] == new[j], else -1, and stays[i] for each i matched (old and new
+    strictly increasing: one merge pass)."""
+    i, n = 0, old.shape[0]
+    for j in range(new.shape[0]):
+        c = new[j]
+        while i < n and old[i] < c:
+            i += 1
+        if i < n and old[i] == c:
+            src[j] = i
+            stays[i] = True
+            i += 1
+        else:
+            src[j] = -1
+
+
+@njit(cache=True)
+def carry_rows(src, num, old_last, old_slot, old_ptrs, last, slot, ptrs):
+    """Row j of the re-keyed table: row src[j]'s last-written numbers, slot and pointer, or (src -1, a
+    new fact) num[j] and no slot or pointer yet."""
+    k = num.shape[1]
+    for j in range(src.shape[0]):
+        s = src[j]
+        if s >= 0:
+            for c in range(k):
+                last[j, c] = old_last[s, c]
+            slot[j], ptrs[j] = old_slot[s], old_ptrs[s]
+        else:
+            for c in range(k):
+                last[j, c] = num[j, c]
+            slot[j], ptrs[j] = -1, 0
+
+
 # ---------------------------------------------------------------- dicts of arrays -> frames
 # The general interface (tests, the workbench, other callers): one dict of arrays per template, keys
 # with _ for -.  The simulation builds its frames directly (sim/situation.py).
