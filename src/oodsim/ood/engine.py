@@ -27,6 +27,7 @@ from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, TH
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 from .quiet import READ_BACK, QuietContacts, soundness
+from .quiet import load as load_quiet
 
 try:  # fast path for slot writes: clipspy's own cffi handles (same calls modify_slots makes)
     from clips._clips import ffi as _ffi, lib as _lib
@@ -560,7 +561,11 @@ class OODEngine:
         self._ship_index = (None, {})  # (ship frame signature, id -> row), for collecting orders
         self._cells = np.empty(1024, dtype=np.int64)  # changed_cells4's output, grown as needed
         self._sync_key = None  # last cycle's frames, tables' `last` arrays and changed_cells4 arguments
-        changed_cells4(self._cells, *(_NONE * 4))  # load the compiled test now, not in the first cycle
+        changed_cells4(self._cells, *(_NONE * 4))  # load the compiled code now, not in the first cycle
+        none = np.zeros(0, dtype=np.int64)
+        match_sorted(none, none, none, np.zeros(0, dtype=np.bool_))
+        carry_rows(none, np.zeros((0, 1)), np.zeros((0, 1)), none, none, np.zeros((0, 1)), none, none)
+        load_quiet()
         FactWriter.load()
         self._tune_unread_positions()
         self.quiet_contacts = quiet_contacts  # leave contacts no rule can match unwritten (ood/quiet.py)

@@ -210,6 +210,7 @@ class FactWriter:
             _write_numbers(np.zeros(6, dtype=np.int64), 0, none, none, none, 1, np.zeros((0, 1)))
             _assert_rows(np.zeros(6, dtype=np.int64), 0, none, np.zeros((0, 0), dtype=np.int64), none,
                          np.zeros((0, 0)), none)
+            _pair_codes(np.zeros(2, dtype=np.int64), none, 0, 0, none, none, 1, np.zeros(2, dtype=np.int64), none)
 
 
 class PairReader:

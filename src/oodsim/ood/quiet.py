@@ -137,6 +137,13 @@ def _mark_live(codes, own, num, last, own_all, pairs, act_range, cpa_risk, tcpa_
                                  margin * (r0 + r1 * a), margin * (c0 + c1 * a), margin * (t0 + t1 * a)))
 
 
+def load() -> None:
+    """Compile (or load from the cache) the kernel now, not in the first decision cycle."""
+    i, f = np.zeros(0, dtype=np.int64), np.zeros((0, len(CONTACT.num_slots)))
+    _mark_live(i, i, f, f, np.zeros(1, dtype=np.bool_), i, 1.0, 1.0, 1.0, np.zeros((2, f.shape[1])), MARGIN,
+               np.zeros(0, dtype=np.bool_))
+
+
 class QuietContacts:
     """Marks this cycle's live contact rows, given the pairs with facts (a `PairReader`)."""
 
