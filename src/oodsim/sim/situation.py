@@ -26,6 +26,9 @@ REL_STEP = 0.02  # distances and times reach CLIPS quantised to 2 % of their siz
 FLOOR_YD, FLOOR_S = 250.0, 60.0  # ... and to 2 % of these floors below them (5 yd, 1.2 s)
 POSITION_STEP_YD = 25.0  # x, y reach CLIPS to the nearest 25 yd (the built-in rules use ranges, not x/y)
 _LOG_STEP = math.log1p(REL_STEP)
+# exp(k * _LOG_STEP) for the steps k a quantised number can take below ~1e17 (the same bits as the
+# exp it replaces: an exp a number was a tenth of the contact rows' cost)
+_STEPS = np.array([math.exp(float(k) * _LOG_STEP) for k in range(2048)])  # (libm's exp, as in the kernel)
 _KNOT = units.KNOT_IN_YDS
 
 
@@ -37,7 +40,8 @@ def quantise(v, floor):
         return FAR
     a = abs(v)
     if a >= floor:
-        q = math.exp(np.rint(math.log(a) / _LOG_STEP) * _LOG_STEP)
+        k = np.rint(math.log(a) / _LOG_STEP)
+        q = _STEPS[int(k)] if k < _STEPS.shape[0] else math.exp(k * _LOG_STEP)
         return q if v > 0.0 else -q
     step = floor * REL_STEP
     return np.rint(v / step) * step
