@@ -421,6 +421,7 @@
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
                    (base-speed ?bs) (rules $?r&:(or (member$ colreg-close-quarters-blocked-stop ?r)
+                                                    (member$ colreg-give-way-blocked-stop-for-stopping ?r)
                                                     (member$ colreg-slow-share ?r))))
   (ship (id ?o) (heading ?h))
   (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0))
@@ -430,18 +431,53 @@
   (modify ?e (speed (max 1.0 (* ?bs ?*slow-factor*)))
           (rules (add-rule ?r colreg-stopped-past-get-under-way))))
 
+;; Beyond the seed: getting under way from a stop next to a stopped ship must not take her into
+;; her.  The oiler, stopped for the carrier in the west channel while the carrier stopped for her,
+;; got under way first (her id sorts first) and swung 94 degrees to starboard onto her avoiding
+;; course -- across the carrier's bearing, 1,400 yd off -- and into her (scenario
+;; lake-giveway-stopping-aor).
+(deffunction under-way-clear "TRUE if a ship stopped on heading ?h, the stopped other at range ?rg
+  and true bearing ?tb, can get under way at ?s kt for the encounter's course ?crs: the turn to it
+  does not swing her bow across the other's bearing, and on her heading and on that course she
+  passes the other at least cpa-danger off (or is opening)."
+  (?rg ?tb ?h ?crs ?s)
+  (bind ?turn (angle-diff ?crs ?h))
+  (bind ?rel (angle-diff ?tb ?h))
+  (if (and (> (abs ?turn) ?*turn-settle*) (= (sign ?rel) (sign ?turn)) (<= (abs ?rel) (abs ?turn)))
+   then (return FALSE))
+  (bind ?a (cpa-at ?rg ?tb 0.0 0.0 ?h ?s))
+  (bind ?b (cpa-at ?rg ?tb 0.0 0.0 ?crs ?s))
+  (and (or (< (nth$ 2 ?a) 0.0) (>= (nth$ 1 ?a) ?*cpa-danger*))
+       (or (< (nth$ 2 ?b) 0.0) (>= (nth$ 1 ?b) ?*cpa-danger*))))
+
+(deffunction other-under-way-clear "TRUE if the other ship ?c (in the same engine), stopped for
+  ?o in her own encounter, can get under way on her heading (under-way-clear, from her facts);
+  FALSE without them."
+  (?c ?o)
+  (bind ?ok FALSE)
+  (do-for-fact ((?e encounter) (?k contact) (?s ship))
+               (and (eq ?e:own ?c) (eq ?e:other ?o) (eq ?e:state active) (eq ?e:action steer)
+                    (eq ?k:own ?c) (eq ?k:other ?o) (eq ?s:id ?c))
+    (bind ?ok (under-way-clear ?k:range ?k:true-bearing ?s:heading ?s:heading
+                               (max 1.0 (* ?e:base-speed ?*slow-factor*)))))
+  ?ok)
+
 (defrule colreg-both-stopped-get-under-way
   "Both ships have taken all way off for each other (they stopped in the same cycle): neither
    encounter would ever clear.  The one whose id sorts first gets under way again at slow-factor of
-   her base speed."
+   her base speed -- if she can do so on her heading clear of the other (under-way-clear), else the
+   other if she can -- for the encounter's course if that is clear too, else on her heading."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
-                   (situation ?sit) (base-speed ?bs) (rules $?r))
-  (ship (id ?o) (speed ?v&:(< ?v 0.5)))
-  (contact (own ?o) (other ?c) (other-speed ?xs&:(< ?xs 0.5)))
-  (test (< (str-compare ?o ?c) 0))
+                   (situation ?sit) (base-speed ?bs) (course ?crs) (alter ?a) (rules $?r))
+  (ship (id ?o) (speed ?v&:(< ?v 0.5)) (heading ?h))
+  (contact (own ?o) (other ?c) (other-speed ?xs&:(< ?xs 0.5)) (range ?rg) (true-bearing ?tb))
+  (test (under-way-clear ?rg ?tb ?h ?h (max 1.0 (* ?bs ?*slow-factor*))))
+  (test (or (< (str-compare ?o ?c) 0) (not (other-under-way-clear ?c ?o))))
   =>
-  (modify ?e (speed (max 1.0 (* ?bs ?*slow-factor*)))
+  (bind ?sp (max 1.0 (* ?bs ?*slow-factor*)))
+  (bind ?go (under-way-clear ?rg ?tb ?h ?crs ?sp))
+  (modify ?e (speed ?sp) (course (if ?go then ?crs else ?h)) (alter (if ?go then ?a else 0.0))
           (rules (add-rule ?r colreg-both-stopped-get-under-way))))
 
 (defrule colreg-base-speed-inherit
@@ -478,6 +514,68 @@
             (not (under-way-again ?r))))
   =>
   (modify ?e (speed ?s0) (rules (add-rule ?r colreg-slow-share))))
+
+;;; Beyond the seed: the other has stopped for her (colreg-close-quarters-blocked-stop judged her
+;;; stop by own ship's heading at that moment), and own ship, the give-way vessel with her avoiding
+;;; turn blocked, was let go on -- one of the two must keep way on.  But a ship stopping slides on
+;;; her head reach: the oiler, stopped from 12 kt in the west channel, came to rest 1,580 yd on (a
+;;; crash stop; stopping-cpa's tcpa-danger / 4 s would put it at 500), and the carrier, swinging
+;;; onto the shore turn she had been given, went on at 7.5 kt into her (lake seed 82, collision at
+;;; t = 4,545 s; scenario lake-giveway-stopping-aor).  So the give-way vessel judges the two paths:
+;;; the other's from where she is to where she comes to rest, and her own to where she would come
+;;; to rest, or on, on her ordered heading.
+(deffunction head-reach "Head reach (yd) of a ship of class ?k taking all way off from ?v kt: ?v in
+  yd/s times head-reach-time of her class (a crash stop, oodsim trial stop), tcpa-danger / 4 s for
+  other classes."
+  (?k ?v)
+  (* ?v ?*kt-yds* (switch ?k (case CV then ?*head-reach-time-cv*) (case AOR then ?*head-reach-time-aor*)
+                            (case CG then ?*head-reach-time-cg*) (default (* 0.25 ?*tcpa-danger*)))))
+
+(deffunction point-segment "Distance (yd) from point (?px ?py) to the segment (?ax ?ay)-(?bx ?by)."
+  (?px ?py ?ax ?ay ?bx ?by)
+  (bind ?dx (- ?bx ?ax)) (bind ?dy (- ?by ?ay))
+  (bind ?l2 (+ (* ?dx ?dx) (* ?dy ?dy)))
+  (bind ?u (if (> ?l2 1.0e-9) then (/ (+ (* (- ?px ?ax) ?dx) (* (- ?py ?ay) ?dy)) ?l2) else 0.0))
+  (bind ?u (max 0.0 (min 1.0 ?u)))
+  (bind ?ex (- ?px (+ ?ax (* ?u ?dx)))) (bind ?ey (- ?py (+ ?ay (* ?u ?dy))))
+  (sqrt (+ (* ?ex ?ex) (* ?ey ?ey))))
+
+(deffunction paths-apart "Nearest distance (yd) between own path, from her position ?d yd on heading
+  ?h, and the path of a contact at range ?rg and true bearing ?tb running ?xd yd on her heading ?xh
+  (straight segments; 0 when they cross)."
+  (?d ?h ?rg ?tb ?xh ?xd)
+  (bind ?bx (* ?d (sin (deg-rad ?h)))) (bind ?by (* ?d (cos (deg-rad ?h))))
+  (bind ?cx (* ?rg (sin (deg-rad ?tb)))) (bind ?cy (* ?rg (cos (deg-rad ?tb))))
+  (bind ?ex (+ ?cx (* ?xd (sin (deg-rad ?xh))))) (bind ?ey (+ ?cy (* ?xd (cos (deg-rad ?xh)))))
+  (bind ?den (- (* ?bx (- ?ey ?cy)) (* ?by (- ?ex ?cx))))
+  (if (> (abs ?den) 1.0e-9) then
+    (bind ?u (/ (- (* ?cx (- ?ey ?cy)) (* ?cy (- ?ex ?cx))) ?den))
+    (bind ?w (/ (- (* ?cx ?by) (* ?cy ?bx)) ?den))
+    (if (and (>= ?u 0.0) (<= ?u 1.0) (>= ?w 0.0) (<= ?w 1.0)) then (return 0.0)))
+  (min (point-segment 0.0 0.0 ?cx ?cy ?ex ?ey) (point-segment ?bx ?by ?cx ?cy ?ex ?ey)
+       (point-segment ?cx ?cy 0.0 0.0 ?bx ?by) (point-segment ?ex ?ey 0.0 0.0 ?bx ?by)))
+
+(defrule colreg-give-way-blocked-stop-for-stopping
+  "Rule 8 e, beyond the seed: the give-way vessel, her avoiding turn blocked (course-blocked), the
+   other taking all way off for her (her encounter's speed 0) and closing: if going on (tcpa-act s at
+   the encounter's speed on her ordered heading) passes the other's path to where she comes to rest
+   (head-reach) inside cpa-danger, and stopping (her own head reach) keeps the paths cpa-danger / 4
+   farther apart, stop too."
+  (declare (salience ?*assess*))
+  ?e <- (encounter (own ?o) (other ?c) (role give-way) (action steer) (state active) (speed ?s&:(> ?s 0.05))
+                   (rules $?r))
+  (course-blocked (own ?o) (other ?c))
+  (encounter (own ?c) (other ?o) (state active) (speed ?z&:(< ?z 0.05)))
+  (ship (id ?o) (class ?k) (speed ?v) (ordered-heading ?oh))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(>= ?tc 0.0)) (range ?rg) (true-bearing ?tb)
+           (other-heading ?xh) (other-speed ?xs) (other-class ?xk))
+  (test (not (under-way-again ?r)))
+  (test (< (paths-apart (* ?s ?*kt-yds* ?*tcpa-act*) ?oh ?rg ?tb ?xh (head-reach ?xk ?xs)) ?*cpa-danger*))
+  (test (> (paths-apart (head-reach ?k ?v) ?oh ?rg ?tb ?xh (head-reach ?xk ?xs))
+           (+ (paths-apart (* ?s ?*kt-yds* ?*tcpa-act*) ?oh ?rg ?tb ?xh (head-reach ?xk ?xs))
+              (* 0.25 ?*cpa-danger*))))
+  =>
+  (modify ?e (speed 0.0) (rules (add-rule ?r colreg-give-way-blocked-stop-for-stopping))))
 
 ;;; ---------------------------------------------------------------- end of an encounter
 (deffunction resume-clears "TRUE if own ship steering ?h at ?s kt (the course she would resume)

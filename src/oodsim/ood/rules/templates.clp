@@ -49,6 +49,9 @@
   ?*not-acting-speed* = 2.0   ; kt: ... and speed less than this is not keeping clear
   ?*slow-factor* = 0.5        ; fraction of base speed at close quarters
   ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
+  ?*head-reach-time-cv* = 169.0 ; s: crash-stop head reach / speed (yd/s) of a CV (oodsim trial stop, 12 kt)
+  ?*head-reach-time-aor* = 234.0 ; s: ... of an AOR
+  ?*head-reach-time-cg* = 31.0 ; s: ... of a CG (other classes: tcpa-danger / 4)
   ?*gnct-factor* = 2.0        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
   ?*gnct-min* = 600.0         ; yd
   ?*shore-bow-factor* = 0.5   ; shore fwd of the beam nearer than this * gnct also counts as near
