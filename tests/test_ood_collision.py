@@ -528,3 +528,21 @@ def test_risk_stays_while_the_contact_is_at_risk_and_goes_when_it_is_not():
     assert {f.index for f in eng.env.facts() if f.template.name == "risk"} == first
     eng.decide(5.0, s, {**c, "cpa": c["cpa"] * 0 + 2500.0})
     assert not [f for f in eng.env.facts() if f.template.name == "risk"]
+
+
+def test_give_way_vessel_with_her_turn_blocked_stops_for_a_ship_stopping_in_her_path(run_summary):
+    # lake seed 82 (scenario lake-giveway-stopping-aor): in the west channel the oiler, standing on,
+    # takes all way off for the carrier (both turns blocked by the shore); the carrier, the give-way
+    # vessel, was let go on at 7.5 kt, swung onto her shore turn and ran into the oiler sliding on
+    # her 1,580-yd head reach (187 yd here, a collision at 34 yd in the 2-h run).  Now the carrier
+    # stops too, the first of the two to get under way does so clear of the other, and the two keep
+    # more than cpa-danger apart.
+    from oodsim.ood.params import DEFAULT_PARAMS
+    s = run_summary("lake-giveway-stopping-aor")
+    assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0
+    assert s["min_separation_yd"] > DEFAULT_PARAMS["cpa_danger"]
+    events = [json.loads(line) for line in open(f"{s['out']}/events.jsonl")]
+    orders = [e for e in events if e["kind"] == "order"]
+    assert any(o["entity"] == "CV-63" and o["speed"] == 0.0 and o["t"] < 600.0 for o in orders)
+    assert any(o["entity"] == "AOR-1" and "colreg-both-stopped-get-under-way" in o["rules"] and o["speed"] > 0.0
+               for o in orders)
