@@ -560,10 +560,12 @@
    other taking all way off for her (her encounter's speed 0) and closing: if going on (tcpa-act s at
    the encounter's speed on her ordered heading) passes the other's path to where she comes to rest
    (head-reach) inside cpa-danger, and stopping (her own head reach) keeps the paths cpa-danger / 4
-   farther apart, stop too."
+   farther apart, stop too.  Not when overtaking: blocked-speed already holds her below the other's
+   speed, and a stop there kept the carrier from the further turn that cleared the oiler stopped
+   ahead of her (lake seed 115; scenario lake-overtaken-blocked-stop)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (role give-way) (action steer) (state active) (speed ?s&:(> ?s 0.05))
-                   (rules $?r))
+                   (situation ~overtaking) (rules $?r))
   (course-blocked (own ?o) (other ?c))
   (encounter (own ?c) (other ?o) (state active) (speed ?z&:(< ?z 0.05)))
   (ship (id ?o) (class ?k) (speed ?v) (ordered-heading ?oh))
