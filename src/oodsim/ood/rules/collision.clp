@@ -436,49 +436,55 @@
 ;; got under way first (her id sorts first) and swung 94 degrees to starboard onto her avoiding
 ;; course -- across the carrier's bearing, 1,400 yd off -- and into her (scenario
 ;; lake-giveway-stopping-aor).
-(deffunction under-way-clear "TRUE if a ship stopped on heading ?h, the stopped other at range ?rg
-  and true bearing ?tb, can get under way at ?s kt for the encounter's course ?crs: the turn to it
-  does not swing her bow across the other's bearing, and on her heading and on that course she
-  passes the other at least cpa-danger off (or is opening)."
-  (?rg ?tb ?h ?crs ?s)
+(deffunction under-way-margin "Nearest approach (yd) to the stopped other, at range ?rg and true
+  bearing ?tb, of a ship getting under way on heading ?h: 1e9 if the other is abaft her beam."
+  (?rg ?tb ?h)
+  (bind ?r (cpa-at ?rg ?tb 0.0 0.0 ?h 1.0))
+  (if (< (nth$ 2 ?r) 0.0) then 1.0e9 else (nth$ 1 ?r)))
+
+(deffunction under-way-course-clear "TRUE if a ship stopped on heading ?h may steer the encounter's
+  course ?crs when she gets under way: the turn to it does not swing her bow across the stopped
+  other's bearing ?tb, and on it she passes her at least cpa-danger off (under-way-margin)."
+  (?rg ?tb ?h ?crs)
   (bind ?turn (angle-diff ?crs ?h))
   (bind ?rel (angle-diff ?tb ?h))
-  (if (and (> (abs ?turn) ?*turn-settle*) (= (sign ?rel) (sign ?turn)) (<= (abs ?rel) (abs ?turn)))
-   then (return FALSE))
-  (bind ?a (cpa-at ?rg ?tb 0.0 0.0 ?h ?s))
-  (bind ?b (cpa-at ?rg ?tb 0.0 0.0 ?crs ?s))
-  (and (or (< (nth$ 2 ?a) 0.0) (>= (nth$ 1 ?a) ?*cpa-danger*))
-       (or (< (nth$ 2 ?b) 0.0) (>= (nth$ 1 ?b) ?*cpa-danger*))))
+  (and (not (and (> (abs ?turn) ?*turn-settle*) (= (sign ?rel) (sign ?turn)) (<= (abs ?rel) (abs ?turn))))
+       (>= (under-way-margin ?rg ?tb ?crs) ?*cpa-danger*)))
 
-(deffunction other-under-way-clear "TRUE if the other ship ?c (in the same engine), stopped for
-  ?o in her own encounter, can get under way on her heading (under-way-clear, from her facts);
-  FALSE without them."
+(deffunction other-under-way-margin "under-way-margin of the other ship ?c (in the same engine),
+  stopped for ?o in her own encounter, from her facts; -1 without them."
   (?c ?o)
-  (bind ?ok FALSE)
+  (bind ?m -1.0)
   (do-for-fact ((?e encounter) (?k contact) (?s ship))
                (and (eq ?e:own ?c) (eq ?e:other ?o) (eq ?e:state active) (eq ?e:action steer)
                     (eq ?k:own ?c) (eq ?k:other ?o) (eq ?s:id ?c))
-    (bind ?ok (under-way-clear ?k:range ?k:true-bearing ?s:heading ?s:heading
-                               (max 1.0 (* ?e:base-speed ?*slow-factor*)))))
-  ?ok)
+    (bind ?m (under-way-margin ?k:range ?k:true-bearing ?s:heading)))
+  ?m)
+
+(deffunction first-under-way "TRUE if of two stopped ships the one with margin ?m (under-way-margin),
+  the other's ?m2, gets under way: she passes at least cpa-danger off and the other does not, or
+  both do and ?first (her id sorts first); neither does: the one passing farther off (?first on a
+  tie), if at least cpa-danger / 2."
+  (?m ?m2 ?first)
+  (bind ?d ?*cpa-danger*)
+  (if (>= ?m ?d) then (return (or ?first (< ?m2 ?d))))
+  (and (< ?m2 ?d) (>= ?m (* 0.5 ?d)) (or (> ?m ?m2) (and (= ?m ?m2) ?first))))
 
 (defrule colreg-both-stopped-get-under-way
   "Both ships have taken all way off for each other (they stopped in the same cycle): neither
-   encounter would ever clear.  The one whose id sorts first gets under way again at slow-factor of
-   her base speed -- if she can do so on her heading clear of the other (under-way-clear), else the
-   other if she can -- for the encounter's course if that is clear too, else on her heading."
+   encounter would ever clear.  One gets under way again at slow-factor of her base speed (the one
+   whose id sorts first, unless only the other passes clear on her heading: first-under-way), for
+   the encounter's course where under-way-course-clear, else on her heading."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
                    (situation ?sit) (base-speed ?bs) (course ?crs) (alter ?a) (rules $?r))
   (ship (id ?o) (speed ?v&:(< ?v 0.5)) (heading ?h))
   (contact (own ?o) (other ?c) (other-speed ?xs&:(< ?xs 0.5)) (range ?rg) (true-bearing ?tb))
-  (test (under-way-clear ?rg ?tb ?h ?h (max 1.0 (* ?bs ?*slow-factor*))))
-  (test (or (< (str-compare ?o ?c) 0) (not (other-under-way-clear ?c ?o))))
+  (test (first-under-way (under-way-margin ?rg ?tb ?h) (other-under-way-margin ?c ?o) (< (str-compare ?o ?c) 0)))
   =>
-  (bind ?sp (max 1.0 (* ?bs ?*slow-factor*)))
-  (bind ?go (under-way-clear ?rg ?tb ?h ?crs ?sp))
-  (modify ?e (speed ?sp) (course (if ?go then ?crs else ?h)) (alter (if ?go then ?a else 0.0))
-          (rules (add-rule ?r colreg-both-stopped-get-under-way))))
+  (bind ?go (under-way-course-clear ?rg ?tb ?h ?crs))
+  (modify ?e (speed (max 1.0 (* ?bs ?*slow-factor*))) (course (if ?go then ?crs else ?h))
+          (alter (if ?go then ?a else 0.0)) (rules (add-rule ?r colreg-both-stopped-get-under-way))))
 
 (defrule colreg-base-speed-inherit
   "An encounter that began while another one (or a pending resume) had already slowed her takes
