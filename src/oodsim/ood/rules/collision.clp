@@ -461,6 +461,11 @@
     (bind ?m (under-way-margin ?k:range ?k:true-bearing ?s:heading)))
   ?m)
 
+(deffunction other-getting-under-way "TRUE if the other ship ?c (in the same engine) has already
+  been ordered under way again in her encounter with ?o (its speed above 0): then ?o waits."
+  (?c ?o)
+  (any-factp ((?e encounter)) (and (eq ?e:own ?c) (eq ?e:other ?o) (eq ?e:state active) (>= ?e:speed 0.05))))
+
 (deffunction first-under-way "TRUE if of two stopped ships the one with margin ?m (under-way-margin),
   the other's ?m2, gets under way: she passes at least cpa-danger off and the other does not, or
   both do and ?first (her id sorts first); neither does: the one passing farther off (?first on a
@@ -473,13 +478,15 @@
 (defrule colreg-both-stopped-get-under-way
   "Both ships have taken all way off for each other (they stopped in the same cycle): neither
    encounter would ever clear.  One gets under way again at slow-factor of her base speed (the one
-   whose id sorts first, unless only the other passes clear on her heading: first-under-way), for
+   whose id sorts first, unless only the other passes clear on her heading: first-under-way; not
+   once the other has been ordered under way), for
    the encounter's course where under-way-course-clear, else on her heading."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action steer) (state active) (speed ?s&:(< ?s 0.05))
                    (situation ?sit) (base-speed ?bs) (course ?crs) (alter ?a) (rules $?r))
   (ship (id ?o) (speed ?v&:(< ?v 0.5)) (heading ?h))
   (contact (own ?o) (other ?c) (other-speed ?xs&:(< ?xs 0.5)) (range ?rg) (true-bearing ?tb))
+  (test (not (other-getting-under-way ?c ?o)))  ; (both went, the oiler first, the cruiser next: seed 28)
   (test (first-under-way (under-way-margin ?rg ?tb ?h) (other-under-way-margin ?c ?o) (< (str-compare ?o ?c) 0)))
   =>
   (bind ?go (under-way-course-clear ?rg ?tb ?h ?crs))
