@@ -494,3 +494,35 @@ def test_the_oiler_in_the_west_channel_keeps_room_to_turn(oodsim_cmd, tmp_path, 
     near = shore_ahead(np.array([float(r["x"]) for r in aor]), np.array([float(r["y"]) for r in aor]),
                        np.array([float(r["heading"]) for r in aor]), load_chart("roys_lake")).nearest_yd
     assert near.min() > 0.46 * AOR_TD
+
+
+# Lake seed 111 at t = 3,100 s (scenario lake-cv-bay-island-south-face at t = 700 s): the carrier
+# swinging to starboard at 0.58 deg/s toward an ordered 082, the island's south face 624 yd ahead
+# (inside her advance, 0.75 TD = 1,044 yd) and on her port bow, her starboard 30-degree ray (085)
+# clear past the face's SE corner.  The old rules kept 082 -- the ray nearest it was clear -- and she
+# steadied on it, converging on the face.  Inside her advance the whole 90 degrees stays on.
+SEED111_RAYS = dict(p90=1223.1, p60=649.0, p30=553.9, s30=BIG, s60=4989.7, s90=2647.7, ahead=623.8, fwd=823.1,
+                    fwd_rel=19.5)
+
+
+def test_inside_her_advance_a_swing_is_not_eased_onto_a_shore_face(eng):
+    s = swinging(0.58, heading=55.4, ordered=82.2, speed=13.1, td=CV_TD)
+    o = eng.decide(0.0, s, shore=rays(**SEED111_RAYS))
+    assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side" and "to starboard" in o[0].why
+    assert o[0].heading == pytest.approx(145.4)  # 55.4 + 90
+    # the same picture with the shore ahead beyond her advance: the turn to 082 is kept, as before
+    far = dict(SEED111_RAYS, ahead=1200.0, fwd=1200.0)
+    assert OODEngine("lake").decide(0.0, swinging(0.58, heading=55.4, ordered=82.2, speed=13.1, td=CV_TD),
+                                    shore=rays(**far)) == []
+
+
+def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd, tmp_path):
+    # lake seed 111: aground on the island's south face at t = 775 s with the old rules
+    from oodsim.sensing.shore import shore_ahead
+    from oodsim.world.chart import load_chart
+    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-cv-bay-island-south-face")
+    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
+    cv = [r for r in tracks if r["id"] == "CV-63"]
+    near = shore_ahead(np.array([float(r["x"]) for r in cv]), np.array([float(r["y"]) for r in cv]),
+                       np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
+    assert near.min() > 100.0  # her centre; the old rules put it on the shore

@@ -157,7 +157,8 @@
                                 (* ?*shore-clear-factor* ?lim))))))
   =>
   (bind ?hd (shore-steer-or-keep ?h ?oh ?ph ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
-                                 (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))))
+                                 (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))
+                                 (* ?*shore-stop-factor* ?td)))
   (bind ?sp (shore-colreg-speed ?o -1.0 ?os))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (speed ?sp)
@@ -188,7 +189,7 @@
   (bind ?target (norm360 (+ ?h ?tu)))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore-open* 10))
                   (heading (shore-steer-or-keep ?h ?oh ?target ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
-                                                (* ?*shore-clear-factor* ?lim)))
+                                                (* ?*shore-clear-factor* ?lim) (* ?*shore-stop-factor* ?td)))
                   (speed ?sp)
                   (rules ?fr shore-near-steer-open-side)
                   (why-fn why-shore-open) (why-args ?rg ?how ?lim ?tu ?target ?stop ?sp ?a ?o ?h ?v ?tu0))))

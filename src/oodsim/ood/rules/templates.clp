@@ -458,19 +458,29 @@
 ;; Beyond the seed: a shore turn under way is kept only while it still leads to open water.  A
 ;; ship swinging toward an ordered heading whose ray is blocked (her advance carried her toward a
 ;; point of land the ray from where she started cleared) is re-evaluated like a ship on a steady
-;; heading: the turn is extended to ?target, the open side from where she is now.
+;; heading: the turn is extended to ?target, the open side from where she is now.  And she does not
+;; steady up inside her advance: with the shore ahead nearer than ?advance and less than 30 degrees
+;; to go, her ordered heading lies between the blocked ahead ray and the 30-degree ray, which sees
+;; past a shore face she is converging on at a fine angle.  The carrier swinging to starboard past
+;; the island's south face kept an ordered 082 (the 30-degree ray clear) with the shore 600 yd ahead,
+;; eased her rudder and slid onto the face (lake seed 111, aground at t = 3,172 s).
 (deffunction shore-steer-or-keep "Like steer-or-keep for a shore turn: a turn under way toward ?target
   is kept only if her ordered heading turns at least as far (or 75 degrees or more: no wider ray to
   look along), or the ray nearest the ordered heading
   (ray-nearest, from the present heading) is clear beyond ?need, or the ray toward ?target is not
-  (widening would lead nowhere open); else ?target (a wider turn toward open water)."
-  (?heading ?ordered ?target ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
+  (widening would lead nowhere open) -- and not when the shore ahead is nearer than ?advance with
+  less than 30 degrees to go and the ray toward ?target is longer than the shore ahead;
+  else ?target (a wider turn toward open water)."
+  (?heading ?ordered ?target ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?advance)
   (bind ?dir (turn-dir ?heading ?ordered))
   (bind ?rel (angle-diff ?ordered ?heading))
-  (if (and (<> ?dir 0) (= ?dir (sign (angle-diff ?target ?heading)))
-           (or (>= (abs ?rel) (min 75.0 (abs (angle-diff ?target ?heading))))
+  (bind ?trel (angle-diff ?target ?heading))
+  (if (and (<> ?dir 0) (= ?dir (sign ?trel))
+           (not (and (< ?ahead ?advance) (< (abs ?rel) 75.0) (> (abs ?trel) (abs ?rel))
+                     (> (ray-nearest ?trel ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?ahead)))
+           (or (>= (abs ?rel) (min 75.0 (abs ?trel)))
                (>= (ray-nearest ?rel ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need)
-               (< (ray-nearest (angle-diff ?target ?heading) ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need)))
+               (< (ray-nearest ?trel ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?need)))
    then (return ?ordered))
   (if (<= (abs (angle-diff ?target ?ordered)) ?*goal-tolerance*) then ?ordered else (norm360 ?target)))
 
