@@ -528,41 +528,16 @@ def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd
     assert near.min() > 100.0  # her centre; the old rules put it on the shore
 
 
-# Lake seed 154 at t = 3,895 s (scenario lake-cv-bay-stop-south-shore at t = 265 s): the carrier at
-# 14.7 kt in the bay south of the island, swinging to port for the shore (ordered 138), neither turn
-# fitting, the south shore 1,967 yd ahead.  Her head reach from 14.7 kt is about 1,530 yd (oodsim trial
-# stop): a stop still fits.  The old rules stopped her only at 0.75 TD (1,044 yd ahead), inside her
-# head reach, and she slid on, swinging, onto the south shore.
-SEED154_RAYS = dict(p90=2260.0, p60=1462.0, p30=1433.0, s30=2810.0, s60=BIG, s90=1433.0, ahead=1967.0, fwd=1377.0,
-                    fwd_rel=312.0)
 
-
-def test_no_turn_fitting_she_stops_while_her_head_reach_still_fits(eng):
-    def cv(e, **kw):
-        s = swinging(-0.28, heading=221.3, ordered=138.5, speed=14.7, td=CV_TD)
-        s["cls"] = ["CV"]
-        return e.decide(0.0, s, shore=rays(**dict(SEED154_RAYS, **kw)))
-    o = cv(eng)
-    assert len(o) == 1 and o[0].speed == 0.0 and "does not fit: stop" in o[0].why
-    assert float(eng.eval("(head-reach CV 15.0)")) == pytest.approx(1688.0, abs=1.0)  # trial: 1,564 yd
-    # beyond shore-stop-reach-factor x her head reach (1,985 yd) she keeps her speed
-    o = cv(OODEngine("lake"), ahead=2100.0)
-    assert o == [] or o[0].speed != 0.0
-    # the cruiser stops in 292 yd from 15 kt: for her the limit stays 0.75 TD
-    s = swinging(-0.28, heading=221.3, ordered=138.5, speed=14.7, td=CV_TD)
-    o = OODEngine("lake").decide(0.0, s, shore=rays(**SEED154_RAYS))
-    assert o == [] or o[0].speed != 0.0
-
-
-def test_the_carrier_in_the_bay_stops_short_of_the_south_shore(oodsim_cmd, tmp_path):
-    # lake seed 154: aground on the south shore at t = 638 s with the old rules (stopped 1,044 yd off)
-    from oodsim.sensing.shore import shore_ahead
-    from oodsim.world.chart import load_chart
-    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-cv-bay-stop-south-shore")
-    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
-    stop = next(e for e in events if e["kind"] == "order" and e["entity"] == "CV-63" and e["speed"] == 0.0)
-    assert "does not fit: stop" in stop["why"]
-    cv = [r for r in tracks if r["id"] == "CV-63"]
-    near = shore_ahead(np.array([float(r["x"]) for r in cv]), np.array([float(r["y"]) for r in cv]),
-                       np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
-    assert near.min() > 200.0
+# Lake seed 154 (scenario lake-cv-bay-stop-south-shore): the carrier at 15 kt in the bay south of
+# the island, swinging to port for the south shore, neither turn fitting, is told to stop with the
+# shore 1,044 yd ahead (0.75 TD) -- inside her head reach from 15 kt (1,564 yd, `oodsim trial stop
+# --class CV --speed 15`) -- and slides on, still swinging, until her quarter touches the south shore.
+# Not fixed: keeping her speed grounds her sooner; stopping her once her head reach no longer fits
+# (1.2 x head reach, about 1,970 yd ahead) kept her 340 yd off, but stopped carriers and oilers early
+# in five of 40 other lake runs, where a shore stop is for good (no rule gets her under way again), and
+# one of them was run into (seed 29).
+@pytest.mark.xfail(strict=True, reason="lake seed 154: stopped inside her head reach, she grounds on the south shore")
+def test_the_carrier_in_the_bay_keeps_off_the_south_shore(run_summary):
+    s = run_summary("lake-cv-bay-stop-south-shore")
+    assert s["complete"] and s["groundings"] == 0

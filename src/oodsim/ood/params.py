@@ -40,13 +40,6 @@ DEFAULT_PARAMS: dict[str, float] = {
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
     "shore_fit_factor": 1.2,  # a turn fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0 (her path)
     "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
-    # head reach (yd) = speed (yd/s) x this (s) per class: `oodsim trial stop --class C --speed V`, full
-    # astern from V kt: CV 862/1,564/2,269 yd from 10/15/20 kt (153-202 s), AOR 1,246/1,580/2,064 yd
-    # from 10/12/15 kt (221-245 s), CG 154/292/448 yd (35-40 s); the longer end of each range
-    "head_reach_s_cv": 200.0,
-    "head_reach_s_aor": 245.0,
-    "head_reach_s_cg": 40.0,
-    "shore_stop_reach_factor": 1.2,  # x head reach: shore ahead nearer and no turn fits -> stop while it still fits
     "shore_blocked_factor": 0.75,  # x gnct: shore ahead nearer while the avoiding course is blocked: shore outranks COLREG
     "shore_swing_min_rate": 0.25,  # deg/s: a ship swinging this fast is judged on her circle (swing-fits)
     "shore_turn_ending": 15.0,  # deg: a shore turn with less to go may be reversed to the side that fits

@@ -173,7 +173,7 @@
            (shore (own ?o) (ahead-range ?a) (fwd-range ?f) (fwd-rel-bearing ?fr-rel)
                   (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (class ?cls) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v) (tactical-diameter ?td)
+           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v) (tactical-diameter ?td)
                  (turn-rate ?rate)))
   =>
   (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?rate ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
@@ -181,11 +181,10 @@
   (bind ?tu (nth$ 1 ?ot))
   (bind ?tu0 (nth$ 2 ?ot))
   ;; the shore ahead inside her advance: the whole 90 degrees at once (the rudder held over, not
-  ;; eased at each 30-degree step); stop if that turn's circle does not fit (shore-stop-speed: the
-  ;; shore inside her advance, or inside her head reach with a margin, while a stop still fits)
+  ;; eased at each 30-degree step), and stop if that turn's circle does not fit
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)) (bind ?tu0 (* (sign ?tu0) 90.0)))
   (bind ?stop (if (swing-fits (sign ?tu) ?rate ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) then -1.0
-               else (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?cls ?v)))
+               else (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
   (bind ?sp (shore-colreg-speed ?o ?stop ?os))
   (bind ?target (norm360 (+ ?h ?tu)))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore-open* 10))

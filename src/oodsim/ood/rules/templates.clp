@@ -60,11 +60,6 @@
   ?*shore-fit-factor* = 1.2   ; her turning path fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0
   ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
                               ; turning circle fits: stop (take way off, Rule 8 e)
-  ?*head-reach-s-cv* = 200.0  ; s: head reach (yd) = speed (yd/s) * this, full astern (oodsim trial stop)
-  ?*head-reach-s-aor* = 245.0 ; s: the oiler
-  ?*head-reach-s-cg* = 40.0   ; s: the cruiser
-  ?*shore-stop-reach-factor* = 1.2 ; shore ahead nearer than this * her head reach and no turning
-                              ; circle fits: stop, while her head reach still fits (Rule 8 e)
   ?*shore-blocked-factor* = 0.75 ; shore ahead nearer than this * gnct while her avoiding course is
                               ; blocked by the shore (course-blocked): the shore turn outranks COLREG
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
@@ -377,24 +372,11 @@
   (bind ?r (norm180 ?fwd-rel))
   (if (and (< ?fwd ?lim) (> (abs ?r) ?*shore-away-min-rel*)) then (- 0 (sign ?r)) else 0))
 
-;; Beyond the seed: a stop is a remedy only while her head reach fits in the water ahead.  The
-;; carrier at 15 kt in the bay south of the island, neither turn fitting, was told to stop with the
-;; shore 1,044 yd ahead (0.75 TD); from 15 kt her head reach is 1,564 yd, and she slid on, still
-;; swinging, onto the south shore (lake seed 154, aground at t = 4,262 s).  She now stops as soon as
-;; no turn fits and the shore ahead is inside shore-stop-reach-factor * her head reach.
-(deffunction head-reach "Head reach (yd) of a ship of class ?class at ?v kt taking all way off (full
-  astern): ?v in yd/s times head-reach-s-<class> (oodsim trial stop); 0 for other classes."
-  (?class ?v)
-  (* (max ?v 0.0) 0.5626 (if (eq ?class CV) then ?*head-reach-s-cv*
-                             else (if (eq ?class AOR) then ?*head-reach-s-aor*
-                             else (if (eq ?class CG) then ?*head-reach-s-cg* else 0.0)))))
-
-(deffunction shore-stop-speed "Speed (kt) of a shore turn ?tu of a ship of class ?class at ?v kt:
-  0 (stop: take way off, Rule 8 e) when the turn's circle does not fit (turn-fits) and the shore ahead
-  ?ahead is nearer than shore-stop-factor * ?td (about her advance) or shore-stop-reach-factor * her
-  head reach (head-reach: the last moment a stop still fits), else -1 (keep the ordered speed)."
-  (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?class ?v)
-  (if (and (< ?ahead (max (* ?*shore-stop-factor* ?td) (* ?*shore-stop-reach-factor* (head-reach ?class ?v))))
+(deffunction shore-stop-speed "Speed (kt) of a shore turn ?tu: 0 (stop: take way off, Rule 8 e) when
+  the shore ahead ?ahead is nearer than shore-stop-factor * ?td (about her advance) and the turn's
+  circle does not fit (turn-fits), else -1 (keep the ordered speed)."
+  (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
+  (if (and (< ?ahead (* ?*shore-stop-factor* ?td))
            (not (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
    then 0.0 else -1.0))
 
