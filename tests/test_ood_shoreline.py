@@ -494,3 +494,50 @@ def test_the_oiler_in_the_west_channel_keeps_room_to_turn(oodsim_cmd, tmp_path, 
     near = shore_ahead(np.array([float(r["x"]) for r in aor]), np.array([float(r["y"]) for r in aor]),
                        np.array([float(r["heading"]) for r in aor]), load_chart("roys_lake")).nearest_yd
     assert near.min() > 0.46 * AOR_TD
+
+
+# Lake seed 111 at t = 3,100 s (scenario lake-cv-bay-island-south-face at t = 700 s): the carrier
+# swinging to starboard at 0.58 deg/s toward an ordered 082, the island's south face 624 yd ahead
+# (inside her advance, 0.75 TD = 1,044 yd) and on her port bow, her starboard 30-degree ray (085)
+# clear past the face's SE corner.  The old rules kept 082 -- the ray nearest it was clear -- and she
+# steadied on it, converging on the face.  Inside her advance the whole 90 degrees stays on.
+SEED111_RAYS = dict(p90=1223.1, p60=649.0, p30=553.9, s30=BIG, s60=4989.7, s90=2647.7, ahead=623.8, fwd=823.1,
+                    fwd_rel=19.5)
+
+
+def test_inside_her_advance_a_swing_is_not_eased_onto_a_shore_face(eng):
+    s = swinging(0.58, heading=55.4, ordered=82.2, speed=13.1, td=CV_TD)
+    o = eng.decide(0.0, s, shore=rays(**SEED111_RAYS))
+    assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side" and "to starboard" in o[0].why
+    assert o[0].heading == pytest.approx(145.4)  # 55.4 + 90
+    # the same picture with the shore ahead beyond her advance: the turn to 082 is kept, as before
+    far = dict(SEED111_RAYS, ahead=1200.0, fwd=1200.0)
+    assert OODEngine("lake").decide(0.0, swinging(0.58, heading=55.4, ordered=82.2, speed=13.1, td=CV_TD),
+                                    shore=rays(**far)) == []
+
+
+def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd, tmp_path):
+    # lake seed 111: aground on the island's south face at t = 775 s with the old rules
+    from oodsim.sensing.shore import shore_ahead
+    from oodsim.world.chart import load_chart
+    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-cv-bay-island-south-face")
+    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
+    cv = [r for r in tracks if r["id"] == "CV-63"]
+    near = shore_ahead(np.array([float(r["x"]) for r in cv]), np.array([float(r["y"]) for r in cv]),
+                       np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
+    assert near.min() > 100.0  # her centre; the old rules put it on the shore
+
+
+
+# Lake seed 154 (scenario lake-cv-bay-stop-south-shore): the carrier at 15 kt in the bay south of
+# the island, swinging to port for the south shore, neither turn fitting, is told to stop with the
+# shore 1,044 yd ahead (0.75 TD) -- inside her head reach from 15 kt (1,564 yd, `oodsim trial stop
+# --class CV --speed 15`) -- and slides on, still swinging, until her quarter touches the south shore.
+# Not fixed: keeping her speed grounds her sooner; stopping her once her head reach no longer fits
+# (1.2 x head reach, about 1,970 yd ahead) kept her 340 yd off, but stopped carriers and oilers early
+# in five of 40 other lake runs, where a shore stop is for good (no rule gets her under way again), and
+# one of them was run into (seed 29).
+@pytest.mark.xfail(strict=True, reason="lake seed 154: stopped inside her head reach, she grounds on the south shore")
+def test_the_carrier_in_the_bay_keeps_off_the_south_shore(run_summary):
+    s = run_summary("lake-cv-bay-stop-south-shore")
+    assert s["complete"] and s["groundings"] == 0
