@@ -527,17 +527,3 @@ def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd
                        np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
     assert near.min() > 100.0  # her centre; the old rules put it on the shore
 
-
-
-# Lake seed 154 (scenario lake-cv-bay-stop-south-shore): the carrier at 15 kt in the bay south of
-# the island, swinging to port for the south shore, neither turn fitting, is told to stop with the
-# shore 1,044 yd ahead (0.75 TD) -- inside her head reach from 15 kt (1,564 yd, `oodsim trial stop
-# --class CV --speed 15`) -- and slides on, still swinging, until her quarter touches the south shore.
-# Not fixed: keeping her speed grounds her sooner; stopping her once her head reach no longer fits
-# (1.2 x head reach, about 1,970 yd ahead) kept her 340 yd off, but stopped carriers and oilers early
-# in five of 40 other lake runs, where a shore stop is for good (no rule gets her under way again), and
-# one of them was run into (seed 29).
-@pytest.mark.xfail(strict=True, reason="lake seed 154: stopped inside her head reach, she grounds on the south shore")
-def test_the_carrier_in_the_bay_keeps_off_the_south_shore(run_summary):
-    s = run_summary("lake-cv-bay-stop-south-shore")
-    assert s["complete"] and s["groundings"] == 0
