@@ -19,6 +19,14 @@ from opendis.DataOutputStream import DataOutputStream
 _PACKERS: dict[str, struct.Struct] = {}
 
 
+def _writer(code: str):
+    """A write_* method that notes one field of struct format `code`."""
+    def write(self, val) -> None:
+        self.fmt.append(code)
+        self.values.append(val)
+    return write
+
+
 class PackingOutputStream(DataOutputStream):
     """Collects the fields opendis writes; `getvalue()` packs them (struct.error for a field out of
     its range, as opendis's stream raises)."""
@@ -34,57 +42,29 @@ class PackingOutputStream(DataOutputStream):
             packer = _PACKERS[fmt] = struct.Struct(">" + fmt)
         return packer.pack(*self.values)
 
-    def write_boolean(self, val) -> None:
-        self.fmt.append("?")
-        self.values.append(val)
-
-    def write_byte(self, val) -> None:
-        self.fmt.append("b")
-        self.values.append(val)
-
-    def write_unsigned_byte(self, val) -> None:
-        self.fmt.append("B")
-        self.values.append(val)
+    write_boolean, write_byte, write_unsigned_byte = _writer("?"), _writer("b"), _writer("B")
+    write_short, write_unsigned_short, write_int = _writer("h"), _writer("H"), _writer("i")
+    write_unsigned_int, write_long = _writer("I"), _writer("q")
+    write_float, write_double = _writer("f"), _writer("d")
 
     def write_char(self, val) -> None:
         self.fmt.append("H")
         self.values.append(ord(val))
-
-    def write_double(self, val) -> None:
-        self.fmt.append("d")
-        self.values.append(val)
-
-    def write_float(self, val) -> None:
-        self.fmt.append("f")
-        self.values.append(val)
-
-    def write_short(self, val) -> None:
-        self.fmt.append("h")
-        self.values.append(val)
-
-    def write_unsigned_short(self, val) -> None:
-        self.fmt.append("H")
-        self.values.append(val)
-
-    def write_long(self, val) -> None:
-        self.fmt.append("q")
-        self.values.append(val)
-
-    def write_int(self, val) -> None:
-        self.fmt.append("i")
-        self.values.append(val)
-
-    def write_unsigned_int(self, val) -> None:
-        self.fmt.append("I")
-        self.values.append(val)
 
     def write_utf(self, string: bytes) -> None:
         self.fmt.append(f"H{len(string)}s")
         self.values += (len(string), string)
 
 
-_BOOL, _I8, _U8, _U16, _F64, _F32, _I16, _I64, _I32, _U32 = (struct.Struct(">" + c).unpack_from
-                                                          for c in "?bBHdfhqiI")
+def _reader(code: str):
+    """A read_* method that unpacks one field of struct format `code` where the stream stands."""
+    unpack, size = struct.Struct(">" + code).unpack_from, struct.calcsize(">" + code)
+
+    def read(self):
+        v = unpack(self.data, self.pos)[0]
+        self.pos += size
+        return v
+    return read
 
 
 class UnpackingInputStream(DataInputStream):
@@ -95,64 +75,16 @@ class UnpackingInputStream(DataInputStream):
         self.data = data
         self.pos = 0
 
-    def read_boolean(self) -> bool:
-        v = _BOOL(self.data, self.pos)[0]
-        self.pos += 1
-        return v
-
-    def read_byte(self) -> int:
-        v = _I8(self.data, self.pos)[0]
-        self.pos += 1
-        return v
-
-    def read_unsigned_byte(self) -> int:
-        v = _U8(self.data, self.pos)[0]
-        self.pos += 1
-        return v
+    read_boolean, read_byte, read_unsigned_byte = _reader("?"), _reader("b"), _reader("B")
+    read_short, read_unsigned_short, read_int = _reader("h"), _reader("H"), _reader("i")
+    read_unsigned_int, read_long = _reader("I"), _reader("q")
+    read_float, read_double = _reader("f"), _reader("d")
 
     def read_char(self) -> str:
-        v = _U16(self.data, self.pos)[0]
-        self.pos += 2
-        return chr(v)
-
-    def read_double(self) -> float:
-        v = _F64(self.data, self.pos)[0]
-        self.pos += 8
-        return v
-
-    def read_float(self) -> float:
-        v = _F32(self.data, self.pos)[0]
-        self.pos += 4
-        return v
-
-    def read_short(self) -> int:
-        v = _I16(self.data, self.pos)[0]
-        self.pos += 2
-        return v
-
-    def read_unsigned_short(self) -> int:
-        v = _U16(self.data, self.pos)[0]
-        self.pos += 2
-        return v
-
-    def read_long(self) -> int:
-        v = _I64(self.data, self.pos)[0]
-        self.pos += 8
-        return v
-
-    def read_int(self) -> int:
-        v = _I32(self.data, self.pos)[0]
-        self.pos += 4
-        return v
-
-    def read_unsigned_int(self) -> int:
-        v = _U32(self.data, self.pos)[0]
-        self.pos += 4
-        return v
+        return chr(self.read_unsigned_short())
 
     def read_utf(self) -> bytes:
-        n = _U16(self.data, self.pos)[0]
-        self.pos += 2
+        n = self.read_unsigned_short()
         out = bytes(self.data[self.pos:self.pos + n])
         if len(out) != n:
             raise struct.error(f"read_utf needs {n} bytes, {len(out)} remain")
