@@ -21,9 +21,9 @@ import clips
 import numpy as np
 
 from ..errors import UserError
-from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout, changed_cells,
-                    carry_rows, changed_cells4, contact_frame, keyed_frame, match_sorted, ship_frame, shore_frame,
-                    zone_frame)
+from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout,
+                    carry_rows, changed_cells, changed_cells4, contact_frame, keyed_frame, match_sorted, ship_frame,
+                    shore_frame, zone_frame)
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 from .quiet import READ_BACK, QuietContacts, soundness

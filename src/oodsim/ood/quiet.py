@@ -1,14 +1,14 @@
 """Quiet contacts: contact facts no loaded rule can match this cycle, so left as they were.
 
 In a big fleet most contacts are far from any risk of collision, yet their TCPA, bearings and CPA
-drift past the deadbands every few seconds, and each rewrite costs CLIPS ~19 us of pattern matching
+drift past the deadbands every few seconds, and each rewrite costs CLIPS 15-19 us of pattern matching
 (a modify re-matches every contact pattern, whichever slot changed).  Of a 10,000-ship split fleet's
 contact writes, 85 % were of such contacts (docs/benchmarks.md, seventh session).
 
 Every built-in rule that reads a contact either joins it with a fact about the same pair (`risk`,
-`encounter`, `course-blocked`, `resume`, `slow-risk`), or is one of two gated by the contact's own
-numbers: `colreg-contact-risk-flag` (range < act-range, CPA < cpa-risk, 0 <= TCPA < tcpa-act) and
-`transit-goal-slow-risk-flag` (own ship inside goal-slow-range of her goal).  The shore and zone
+`encounter`, `course-blocked`, `resume`, `slow-risk`), or is gated by the contact's own numbers
+(`colreg-contact-risk-flag` and its clear: range < act-range, CPA < cpa-risk, 0 <= TCPA < tcpa-act) or
+by her ship's (`transit-goal-slow-risk-flag`: inside goal-slow-range of her goal).  The shore and zone
 rules scan all of a ship's contacts (`contacts-cpa-min`), but only for ships with shore or zone
 facts.  So a contact is *live*, and written as before, when its pair has such a fact, when its own
 ship has a shore or zone fact or is near her goal, or when its numbers are within twice their
@@ -35,7 +35,8 @@ PAIR_TEMPLATES = ("risk", "encounter", "course-blocked", "resume", "slow-risk")
 # colreg-contact-risk-clear retracts it), so that test is made on the written numbers instead of
 # reading the risk facts back; the others are read back (PairReader).
 READ_BACK = tuple(t for t in PAIR_TEMPLATES if t != "risk")
-RISK_FLAG, RISK_CLEAR, SLOW_RISK_FLAG = "colreg-contact-risk-flag", "colreg-contact-risk-clear", "transit-goal-slow-risk-flag"
+RISK_FLAG, RISK_CLEAR = "colreg-contact-risk-flag", "colreg-contact-risk-clear"
+SLOW_RISK_FLAG = "transit-goal-slow-risk-flag"
 GOAL_MARGIN_YD = 100.0  # near her goal: within goal-slow-range + this (+ twice goal-range's deadband)
 MARGIN = 2.0  # live within this many deadbands of the risk flag's limits
 
