@@ -37,6 +37,9 @@ def test_the_box_worlds_crude_table_reads_every_contact_so_the_gate_is_off():
     ("(deffunction my-scan (?o) (do-for-all-facts ((?k contact)) (eq ?k:own ?o) (printout t ?k:range)))\n"
      "(defrule my-scan-rule (ship (id ?o)) => (my-scan ?o))", "my-scan-rule reads contacts through a fact query"),
     ("(defrule my-limit (ship (id ?o)) => (bind ?*cpa-risk* 9000.0))", "sets a global"),
+    ("(deffunction my-near (?o) (any-factp ((?s ship) (?k contact)) (and (eq ?k:own ?o) (< ?k:range 500.0))))\n"
+     "(defrule my-near-rule (ship (id ?o)) (test (my-near ?o)) => )",
+     "my-near-rule reads contacts through a fact query"),
 ])
 def test_a_user_rule_that_reads_contacts_another_way_turns_the_gate_off(tmp_path, body, words):
     eng = OODEngine("open", extra_rule_files=[write(tmp_path, body)])

@@ -10,9 +10,11 @@ Every built-in rule that reads a contact either joins it with a fact about the s
 (`colreg-contact-risk-flag` and its clear: range < act-range, CPA < cpa-risk, 0 <= TCPA < tcpa-act) or
 by her ship's (`transit-goal-slow-risk-flag`: inside goal-slow-range of her goal).  The shore and zone
 rules scan all of a ship's contacts (`contacts-cpa-min`), but only for ships with shore or zone
-facts.  So a contact is *live*, and written as before, when its pair has such a fact, when its own
-ship has a shore or zone fact or is near her goal, or when its numbers are within twice their
-deadband of the risk flag's limits; the others are *quiet*: not written.
+facts, and `colreg-both-stopped-get-under-way` reads the other ship's contact of her own active
+encounter (`other-under-way-margin`), a paired one.  So a contact is *live*, and written as before,
+when its pair has such a fact, when its own ship has a shore or zone fact or is near her goal, or
+when its numbers are within twice their deadband of the risk flag's limits; the others are *quiet*:
+not written.
 
 A quiet contact's facts stay as last written, and those did not flag a risk (else the risk fact
 would make it live), so no rule fires on them; once live, everything that moved beyond its
@@ -44,7 +46,7 @@ _RANGE, _CPA, _TCPA = (CONTACT.num_slots.index(s) for s in ("range", "cpa", "tcp
 _GOAL_RANGE = SHIP.num_slots.index("goal-range")
 _CONTACT_PATTERN = re.compile(r"\(contact\s")
 _PAIRED_CONTACT = re.compile(r"(\(not\s+)?\(contact \(own (\?[\w-]+)\) \(other (\?[\w-]+)\)")
-_FACT_QUERY = re.compile(r"\(\(\?[\w-]+ contact\)|fact-slot-value")
+_FACT_QUERY = re.compile(r"\(\?[\w-]+ contact\)|fact-slot-value")  # a fact-set member (?k contact)
 _STRING = re.compile(r'"(?:[^"\\]|\\.)*"')
 
 
@@ -89,7 +91,7 @@ def soundness(rules: dict[str, str], functions: dict[str, str], builtin: dict[st
         if _FACT_QUERY.search(text) or _calls(text, scanning):
             if blank.get(name) != text:
                 return f"rule {name} reads contacts through a fact query"
-            continue  # a built-in shore or zone rule: its ships' contacts are all live
+            continue  # built in: a shore or zone rule (its ships' contacts all live) or reading paired ones
         if name in (RISK_FLAG, RISK_CLEAR, SLOW_RISK_FLAG):
             if blank.get(name) != text:
                 return f"rule {name} is not the built-in one"
