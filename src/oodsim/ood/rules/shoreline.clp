@@ -62,19 +62,18 @@
   collision.clp); if that would reverse a shore turn under way (not-reversing), the open-side turn
   on the side she is turning to: a turn under way is re-evaluated on its own side, not dropped --
   unless it is ending (less than shore-turn-ending to go), her turn to that side does not fit and
-  the other side's does (turn-fits).
+  the other side's does (fitting-side).
   (create$ turn chart-turn): chart-turn is the turn the chart alone gave when a contact moved it."
-  (?o ?heading ?ordered ?s ?rate ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
+  (?o ?heading ?ordered ?s ?rate ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
   (bind ?dir (turn-dir ?heading ?ordered))
   (if (and (<> ?dir 0) (swing-fits ?dir ?rate ?s ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)) then
     (bind ?tu (open-turn-on ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
     (return (create$ ?tu ?tu)))
-  (bind ?tu0 (open-side-turn ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
+  (bind ?tu0 (open-side-turn ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away))
   (bind ?tu (shore-side-clear-of-contacts ?o ?heading ?s ?tu0 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
   (if (or (not-reversing ?o ?heading ?ordered ?tu)
           (and (< (abs (angle-diff ?heading ?ordered)) ?*shore-turn-ending*)
-               (not (turn-fits ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
-               (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
+               (= (fitting-side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td) (sign ?tu))))
    then (create$ ?tu ?tu0)
    else (bind ?tu (open-turn-on ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
         (create$ ?tu ?tu)))
@@ -176,7 +175,7 @@
            (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v) (tactical-diameter ?td)
                  (turn-rate ?rate)))
   =>
-  (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?rate ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
+  (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?rate ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
                              (shore-away-side ?f ?fr-rel ?lim)))
   (bind ?tu (nth$ 1 ?ot))
   (bind ?tu0 (nth$ 2 ?ot))

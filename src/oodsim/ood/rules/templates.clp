@@ -333,17 +333,43 @@
             else (if (and (> ?r30 ?r60) (> ?r30 ?r90)) then 30.0 else (if (> ?r60 ?r90) then 60.0 else 90.0))))))
   (* (if (> ?side 0) then 1.0 else -1.0) ?b))
 
-(deffunction open-side-turn "Signed turn (deg) toward the side whose turning circle fits (turn-fits),
+;; Beyond the seed: a turn of 30 or 60 degrees onto open water does not sweep the whole circle that
+;; turn-fits checks.  Her path (a run of advance - TD/2, then the circle) turned 60 degrees is 0.93 TD
+;; out at 16 degrees, and its straight leg crosses the 30-degree ray 1.3 TD out; turned 30, 0.71 TD
+;; ahead.  The carrier in the channel south of the island, heading 229 at 15 kt, the island's face
+;; 1,272 yd on her starboard beam (no 90-degree turn fitted either side) and the channel open on her
+;; starboard 60-degree ray, was turned away from the island 90 degrees to port onto the lake's south
+;; shore, stopped inside her head reach and grounded (lake seed 154, scenario
+;; lake-cv-bay-stop-south-shore).
+(deffunction open-turn-fits "TRUE if a turn of 30 or 60 degrees to side ?side (+1 starboard, -1 port)
+  onto a ray clear beyond ?need fits her path: the shore ahead ?ahead beyond m = shore-fit-factor * ?td
+  and, for 60 degrees, the 30-degree ray beyond 1.3 m (where her path crosses it)."
+  (?side ?ahead ?p60 ?p30 ?s30 ?s60 ?need ?td)
+  (bind ?m (* ?*shore-fit-factor* ?td))
+  (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
+  (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
+  (and (>= ?ahead ?m) (or (>= ?r30 ?need) (and (>= ?r60 ?need) (>= ?r30 (* 1.3 ?m))))))
+
+(deffunction fitting-side "+1 (starboard) or -1 (port) when a turn to that side fits and one to the
+  other does not: the whole 90 degrees (turn-fits), or when that fits neither side, a turn of 30 or
+  60 onto open water (open-turn-fits); else 0 (both or neither)."
+  (?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  (bind ?fs (turn-fits 1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+  (bind ?fp (turn-fits -1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
+  (if (and (not ?fs) (not ?fp)) then
+    (bind ?fs (open-turn-fits 1 ?ahead ?p60 ?p30 ?s30 ?s60 ?need ?td))
+    (bind ?fp (open-turn-fits -1 ?ahead ?p60 ?p30 ?s30 ?s60 ?need ?td)))
+  (if (and ?fs (not ?fp)) then 1 else (if (and ?fp (not ?fs)) then -1 else 0)))
+
+(deffunction open-side-turn "Signed turn (deg) toward the side whose turn fits (fitting-side),
   or, when both or neither fit, side ?away when it is not 0 (+1 starboard, -1 port: away from a near
   point of land on the bow, see shore-away-side), else the side with more open water: the smallest
   of 30/60/90 whose ray is clear beyond ?need, else the one clear farthest (open-turn-most)."
-  (?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
-  (bind ?fs (turn-fits 1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
-  (bind ?fp (turn-fits -1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
-  (open-turn-most (if (and ?fs (not ?fp)) then 1
-                 else (if (and ?fp (not ?fs)) then -1
+  (?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
+  (bind ?side (fitting-side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
+  (open-turn-most (if (<> ?side 0) then ?side
                  else (if (<> ?away 0) then ?away
-                 else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1))))
+                 else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1)))
                 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
 
 ;; Beyond the seed: a ship already swinging is on her circle.  turn-fits assumes she starts from a
