@@ -527,3 +527,47 @@ def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd
                        np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
     assert near.min() > 100.0  # her centre; the old rules put it on the shore
 
+
+
+# Lake seed 154 at t = 3,862 s (scenario lake-cv-bay-stop-south-shore at t = 232 s): the carrier at 15 kt
+# in the channel south of the island, heading 228.5 in a shore turn to port (to 223.6), the island's
+# face 1,272 yd on her starboard beam -- no 90-degree turn fits either side -- and the channel open on
+# her starboard 60-degree ray (288).  The old rules turned her away from the island's face, 90 degrees
+# to port onto the south shore; stopped inside her head reach, she grounded.  A 60-degree turn onto open
+# water whose path fits (the 30-degree ray beyond 1.3 x 1.2 TD, the shore ahead beyond 1.2 TD) decides.
+SEED154_RAYS = dict(p90=2215.5, p60=1613.9, p30=1679.1, s30=3563.5, s60=BIG, s90=1272.5, ahead=2398.1, fwd=1247.6,
+                    fwd_rel=78.1)
+
+
+def test_no_whole_turn_fitting_a_shorter_turn_onto_open_water_decides_the_side(eng):
+    def fits(side, **kw):
+        r = {**SEED154_RAYS, **kw}
+        return str(eng.eval(f"(open-turn-fits {side} {r['ahead']} {r['p60']} {r['p30']} {r['s30']} {r['s60']} "
+                            f"{3 * CV_TD} {CV_TD})")) == "TRUE"
+    assert fits(1) and not fits(-1)
+    assert not fits(1, s30=2000.0)  # her path turned 60 degrees crosses the 30-degree ray 1.3 x 1.2 TD out
+    assert not fits(1, ahead=1500.0)  # her advance in the turn
+    assert fits(-1, p30=3 * CV_TD)  # a 30-degree turn onto open water needs no more than the shore ahead
+    # a shore turn to port under way (223.6), nearly done: reversed to the side that fits, 60 to starboard
+    start = eng.decide(0.0, swinging(0.0, heading=253.6, ordered=253.6, speed=14.8, td=CV_TD),
+                       shore=rays(2129.4, 2006.6, 2809.8, 1781.8, 1853.8, BIG, ahead=4258.7, fwd=1613.9,
+                                  fwd_rel=50.7))
+    assert start[0].heading == pytest.approx(223.6) and len(eng.facts("shore-turn")) == 1
+    o = eng.decide(1.0, swinging(-0.16, heading=228.5, ordered=223.6, speed=14.7, td=CV_TD),
+                   shore=rays(**SEED154_RAYS))
+    assert len(o) == 1 and "60° to starboard" in o[0].why and o[0].heading == pytest.approx(288.5)
+    assert o[0].speed == pytest.approx(14.7)  # under way: nothing to stop for
+
+
+def test_the_carrier_in_the_south_channel_goes_down_it_not_onto_the_south_shore(oodsim_cmd, tmp_path):
+    # lake seed 154: aground on the south shore at t = 597 s with the old rules
+    from oodsim.sensing.shore import shore_ahead
+    from oodsim.world.chart import load_chart
+    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-cv-bay-stop-south-shore")
+    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
+    cv = [r for r in tracks if r["id"] == "CV-63"]
+    near = shore_ahead(np.array([float(r["x"]) for r in cv]), np.array([float(r["y"]) for r in cv]),
+                       np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
+    assert near.min() > 0.3 * CV_TD
+    stops = [e for e in events if e["kind"] == "order" and e["entity"] == "CV-63" and e["speed"] < 1.0]
+    assert stops == []  # she never had to take way off
