@@ -421,6 +421,24 @@
    else (if (<= ?a 60.0) then ?r60
    else (if (< ?a 90.0) then (min ?r60 ?r90) else ?r90)))))
 
+;; Beyond the seed: a shore turn under way is re-evaluated on its own side (shore-open-turn), and
+;; open-turn-on gives the whole 90 degrees when no ray on that side is clear beyond the need.  In the
+;; channel south of the island, the carrier swinging to starboard for 290 (the channel's axis) with
+;; the island's face on her starboard bow (the 60-degree ray 1,044 and 1,350 yd) and 4,093 and 4,175
+;; yd of water on her 30-degree ray (the need 4,176) was turned 90 degrees to starboard onto the
+;; face, and grounded (lake seeds 30 and 76 with fitting-side).
+(deffunction open-turn-within "Signed turn (deg) to side ?side for a turn under way: open-turn-on,
+  but 30 degrees instead of the whole 90 when that turn does not fit (turn-fits) and the 30-degree
+  ray is clear farther than the 60 and beyond 1.3 * shore-fit-factor * ?td (her path turned 30 and
+  more fits, see open-turn-fits): turning on past 30 would sweep her toward the nearer shore."
+  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  (bind ?tu (open-turn-on ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+  (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
+  (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
+  (if (and (>= (abs ?tu) 90.0) (> ?r30 ?r60) (>= ?r30 (* 1.3 ?*shore-fit-factor* ?td))
+           (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
+   then (* (sign ?tu) 30.0) else ?tu))
+
 (deffunction shore-level "Intent level of a shore turn: ?*shore-emergency* (minus ?below) when the
   shore is inside shore-emergency-factor * the limit, else ?normal."
   (?range ?limit ?normal ?below)
