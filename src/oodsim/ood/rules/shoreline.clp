@@ -98,14 +98,17 @@
 
 (deffunction shore-colreg-speed "Speed (kt) a shore turn of ?o orders: the lowest of ?speed and the
   speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one;
-  never faster than her ordered speed ?os: a carrier stopped with the shore 404 yd ahead was sent
-  back to COLREG's 7.5 kt (lake seed 82)."
-  (?o ?speed ?os)
+  never faster than her ordered speed ?os while the shore ahead ?ahead is inside shore-stop-factor *
+  ?td (her advance): a carrier stopped with the shore 404 yd ahead was sent back to COLREG's 7.5 kt
+  (lake seed 82).  Beyond it a ship stopped for the other gets under way at COLREG's speed
+  (colreg-stopped-past-get-under-way): held stopped by a shore turn's kept speed, the carrier lay in
+  the channel south of the island for 20 minutes until the cruiser ran into her (lake seed 134)."
+  (?o ?speed ?os ?ahead ?td)
   (bind ?s ?speed)
   (if (any-factp ((?b course-blocked)) (eq ?b:own ?o)) then
     (do-for-all-facts ((?i intent)) (and (eq ?i:own ?o) (= ?i:level ?*collision*) (>= ?i:speed 0.0))
       (if (or (< ?s 0.0) (< ?i:speed ?s)) then (bind ?s ?i:speed))))
-  (if (and (< ?speed 0.0) (>= ?s ?os)) then -1.0 else ?s))
+  (if (and (< ?speed 0.0) (>= ?s ?os) (< ?ahead (* ?*shore-stop-factor* ?td))) then -1.0 else ?s))
 
 (deffunction why-shore-blocked "'; avoiding course blocked by the shore, S kt' when speed ?sp (kt)
   comes from a COLREG intent that yielded its heading (shore-colreg-speed), else ''."
@@ -158,7 +161,7 @@
   (bind ?hd (shore-steer-or-keep ?h ?oh ?ph ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
                                  (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))
                                  (* ?*shore-stop-factor* ?td)))
-  (bind ?sp (shore-colreg-speed ?o -1.0 ?os))
+  (bind ?sp (shore-colreg-speed ?o -1.0 ?os ?a ?td))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (speed ?sp)
                   (rules ?fr ?pr shore-near-steer-proposal)
@@ -184,7 +187,7 @@
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)) (bind ?tu0 (* (sign ?tu0) 90.0)))
   (bind ?stop (if (swing-fits (sign ?tu) ?rate ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) then -1.0
                else (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
-  (bind ?sp (shore-colreg-speed ?o ?stop ?os))
+  (bind ?sp (shore-colreg-speed ?o ?stop ?os ?a ?td))
   (bind ?target (norm360 (+ ?h ?tu)))
   (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore-open* 10))
                   (heading (shore-steer-or-keep ?h ?oh ?target ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
