@@ -571,3 +571,21 @@ def test_the_carrier_in_the_south_channel_goes_down_it_not_onto_the_south_shore(
     assert near.min() > 0.3 * CV_TD
     stops = [e for e in events if e["kind"] == "order" and e["entity"] == "CV-63" and e["speed"] < 1.0]
     assert stops == []  # she never had to take way off
+
+
+def test_a_shore_turn_lets_a_ship_stopped_for_the_other_get_under_way_beyond_her_advance(eng):
+    # the speed a shore turn orders when COLREG's avoiding course is blocked by the shore
+    # (shore-colreg-speed): COLREG's, but never faster than her ordered speed inside her advance
+    # (0.75 TD: the carrier stopped 404 yd off the shore, lake seed 82).  Beyond it the carrier stopped
+    # for the cruiser gets under way at COLREG's 7.5 kt; kept stopped, she lay 20 min in the south
+    # channel and the cruiser ran into her (lake seed 134).
+    level = eng.eval("?*collision*")
+    eng.env.assert_string("(course-blocked (own CV-63) (other CG-52) (course 350.0))")
+    eng.env.assert_string(f"(intent (own CV-63) (level {level}) (heading -1.0) (speed 7.5))")
+    def speed(stop, ordered, ahead):
+        return float(eng.eval(f"(shore-colreg-speed CV-63 {stop} {ordered} {ahead} {CV_TD})"))
+    assert speed(-1.0, 0.0, 1781.8) == 7.5  # stopped, the shore 1,782 yd ahead: under way again
+    assert speed(-1.0, 0.0, 404.0) == -1.0  # inside her advance: she stays stopped
+    assert speed(-1.0, 7.5, 1781.8) == -1.0  # already at COLREG's speed: kept
+    assert speed(0.0, 7.5, 404.0) == 0.0  # the shore turn's own stop wins
+    assert speed(-1.0, 15.0, 1781.8) == 7.5  # slower for COLREG, as before

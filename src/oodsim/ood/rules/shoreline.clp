@@ -97,8 +97,8 @@
    else (shore-level ?range ?limit ?normal ?below)))
 
 (deffunction shore-colreg-speed "Speed (kt) a shore turn of ?o orders: the lowest of ?speed and the
-  speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one;
-  never faster than her ordered speed ?os while the shore ahead ?ahead is inside shore-stop-factor *
+  speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one
+  or that is her ordered speed ?os; never faster than ?os while the shore ahead ?ahead is inside shore-stop-factor *
   ?td (her advance): a carrier stopped with the shore 404 yd ahead was sent back to COLREG's 7.5 kt
   (lake seed 82).  Beyond it a ship stopped for the other gets under way at COLREG's speed
   (colreg-stopped-past-get-under-way): held stopped by a shore turn's kept speed, the carrier lay in
@@ -108,7 +108,7 @@
   (if (any-factp ((?b course-blocked)) (eq ?b:own ?o)) then
     (do-for-all-facts ((?i intent)) (and (eq ?i:own ?o) (= ?i:level ?*collision*) (>= ?i:speed 0.0))
       (if (or (< ?s 0.0) (< ?i:speed ?s)) then (bind ?s ?i:speed))))
-  (if (and (< ?speed 0.0) (>= ?s ?os) (< ?ahead (* ?*shore-stop-factor* ?td))) then -1.0 else ?s))
+  (if (and (< ?speed 0.0) (>= ?s ?os) (or (= ?s ?os) (< ?ahead (* ?*shore-stop-factor* ?td)))) then -1.0 else ?s))
 
 (deffunction why-shore-blocked "'; avoiding course blocked by the shore, S kt' when speed ?sp (kt)
   comes from a COLREG intent that yielded its heading (shore-colreg-speed), else ''."
