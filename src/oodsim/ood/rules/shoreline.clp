@@ -61,8 +61,8 @@
   moved to the other side when it would turn her toward a contact (shore-side-clear-of-contacts,
   collision.clp); if that would reverse a shore turn under way (not-reversing), the open-side turn
   on the side she is turning to (open-turn-within): a turn under way is re-evaluated on its own
-  side, not dropped -- unless it is ending (less than shore-turn-ending to go), her turn to that side does not fit and
-  the other side's does (fitting-side).
+  side, not dropped -- unless it is ending (less than shore-turn-ending to go), her turn to that
+  side does not fit and the other side's does (fitting-side).
   (create$ turn chart-turn): chart-turn is the turn the chart alone gave when a contact moved it."
   (?o ?heading ?ordered ?s ?rate ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
   (bind ?dir (turn-dir ?heading ?ordered))
@@ -99,8 +99,8 @@
 (deffunction shore-colreg-speed "Speed (kt) a shore turn of ?o orders: the lowest of ?speed and the
   speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one
   or that is her ordered speed ?os; never faster than ?os while the shore ahead ?ahead is inside
-  shore-stop-factor * ?td (her advance): a carrier stopped with the shore 404 yd ahead was sent back to COLREG's 7.5 kt
-  (lake seed 82).  Beyond it a ship stopped for the other gets under way at COLREG's speed
+  shore-stop-factor * ?td (her advance): a carrier stopped with the shore 404 yd ahead was sent
+  back to COLREG's 7.5 kt (lake seed 82).  Beyond it a ship stopped for the other gets under way at COLREG's speed
   (colreg-stopped-past-get-under-way): held stopped by a shore turn's kept speed, the carrier lay in
   the channel south of the island for 20 minutes until the cruiser ran into her (lake seed 134)."
   (?o ?speed ?os ?ahead ?td)
