@@ -100,9 +100,10 @@
   speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one
   or that is her ordered speed ?os; never faster than ?os while the shore ahead ?ahead is inside
   shore-stop-factor * ?td (her advance): a carrier stopped with the shore 404 yd ahead was sent
-  back to COLREG's 7.5 kt (lake seed 82).  Beyond it a ship stopped for the other gets under way at COLREG's speed
-  (colreg-stopped-past-get-under-way): held stopped by a shore turn's kept speed, the carrier lay in
-  the channel south of the island for 20 minutes until the cruiser ran into her (lake seed 134)."
+  back to COLREG's 7.5 kt (lake seed 82).  Beyond it a ship stopped for the other gets under way
+  at COLREG's speed (colreg-stopped-past-get-under-way): held stopped by a shore turn's kept speed,
+  the carrier lay in the channel south of the island for 20 minutes until the cruiser ran into her
+  (lake seed 134)."
   (?o ?speed ?os ?ahead ?td)
   (bind ?s ?speed)
   (if (any-factp ((?b course-blocked)) (eq ?b:own ?o)) then
