@@ -589,3 +589,28 @@ def test_a_shore_turn_lets_a_ship_stopped_for_the_other_get_under_way_beyond_her
     assert speed(-1.0, 7.5, 1781.8) == -1.0  # already at COLREG's speed: kept
     assert speed(0.0, 7.5, 404.0) == 0.0  # the shore turn's own stop wins
     assert speed(-1.0, 15.0, 1781.8) == 7.5  # slower for COLREG, as before
+
+
+# Lake seed 30 at t = 5,672 s (with fitting-side; seed 76 at t = 6,941 s alike): the carrier in the
+# south channel swinging to starboard at 0.28 deg/s in a shore turn for 293 (the channel's axis), the
+# island's face 1,003 yd on her starboard bow (63 deg), 1,044 yd of water on her starboard 60-degree
+# ray and 4,093 on the 30 (the need, 1.5 x get-no-closer-than, is 4,176).  The open-side turn went to
+# port, away from the face; not reversing her turn, the rules turned her on to starboard -- the whole
+# 90 degrees, onto the face (aground at t = 5,863 s).  Now 30: 304, and her ordered 293 is kept.
+SEED30_RAYS = dict(p90=1433.1, p60=1817.5, p30=2305.0, s30=4093.3, s60=1043.9, s90=BIG, ahead=4258.7, fwd=1003.4,
+                   fwd_rel=63.2)
+
+
+def test_a_shore_turn_under_way_goes_on_30_not_90_when_the_whole_turn_sweeps_toward_nearer_shore(eng):
+    def within(**kw):
+        r = {**SEED30_RAYS, **kw}
+        return float(eng.eval(f"(open-turn-within 1 {r['p90']} {r['p60']} {r['p30']} {r['s30']} {r['s60']} "
+                              f"{r['s90']} {3 * CV_TD} {CV_TD})"))
+    assert within() == 30.0
+    assert within(s60=4100.0) == 90.0  # the 60-degree ray clear farther than the 30: as before
+    assert within(s60=2000.0, s30=2100.0) == 90.0  # her whole turn fits that side: as before
+    assert within(s30=2000.0) == 90.0  # the 30-degree ray inside her path turned 60 (1.3 x 1.2 TD)
+    eng.env.assert_string("(shore-turn (own CG-52) (heading 293.0))")
+    o = eng.decide(0.0, swinging(0.28, heading=273.9, ordered=293.0, speed=14.6, td=CV_TD),
+                   shore=rays(**SEED30_RAYS))
+    assert o == []  # her turn to 293 goes on; the old rules ordered 003.9
