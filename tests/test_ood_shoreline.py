@@ -516,15 +516,21 @@ def test_inside_her_advance_a_swing_is_not_eased_onto_a_shore_face(eng):
                                     shore=rays(**far)) == []
 
 
-def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd, tmp_path):
-    # lake seed 111: aground on the island's south face at t = 775 s with the old rules
+def _carrier_clear_run(oodsim_cmd, out, scenario):
+    """Run `scenario` (no collision, no grounding): its events and the carrier's nearest shore (yd)."""
     from oodsim.sensing.shore import shore_ahead
     from oodsim.world.chart import load_chart
-    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-cv-bay-island-south-face")
+    summary, events, tracks = _run_folder(oodsim_cmd, out, scenario)
     assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
     cv = [r for r in tracks if r["id"] == "CV-63"]
     near = shore_ahead(np.array([float(r["x"]) for r in cv]), np.array([float(r["y"]) for r in cv]),
                        np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
+    return events, near
+
+
+def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd, tmp_path):
+    # lake seed 111: aground on the island's south face at t = 775 s with the old rules
+    events, near = _carrier_clear_run(oodsim_cmd, tmp_path / "run", "lake-cv-bay-island-south-face")
     assert near.min() > 100.0  # her centre; the old rules put it on the shore
 
 
@@ -561,13 +567,7 @@ def test_no_whole_turn_fitting_a_shorter_turn_onto_open_water_decides_the_side(e
 
 def test_the_carrier_in_the_south_channel_goes_down_it_not_onto_the_south_shore(oodsim_cmd, tmp_path):
     # lake seed 154: aground on the south shore at t = 597 s with the old rules
-    from oodsim.sensing.shore import shore_ahead
-    from oodsim.world.chart import load_chart
-    summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-cv-bay-stop-south-shore")
-    assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
-    cv = [r for r in tracks if r["id"] == "CV-63"]
-    near = shore_ahead(np.array([float(r["x"]) for r in cv]), np.array([float(r["y"]) for r in cv]),
-                       np.array([float(r["heading"]) for r in cv]), load_chart("roys_lake")).nearest_yd
+    events, near = _carrier_clear_run(oodsim_cmd, tmp_path / "run", "lake-cv-bay-stop-south-shore")
     assert near.min() > 0.3 * CV_TD
     stops = [e for e in events if e["kind"] == "order" and e["entity"] == "CV-63" and e["speed"] < 1.0]
     assert stops == []  # she never had to take way off
