@@ -534,7 +534,6 @@ def test_the_carrier_swinging_in_the_bay_clears_the_island_south_face(oodsim_cmd
     assert near.min() > 100.0  # her centre; the old rules put it on the shore
 
 
-
 # Lake seed 154 at t = 3,862 s (scenario lake-cv-bay-stop-south-shore at t = 232 s): the carrier at 15 kt
 # in the channel south of the island, heading 228.5 in a shore turn to port (to 223.6), the island's
 # face 1,272 yd on her starboard beam -- no 90-degree turn fits either side -- and the channel open on
