@@ -341,14 +341,19 @@
 ;; starboard 60-degree ray, was turned away from the island 90 degrees to port onto the lake's south
 ;; shore, stopped inside her head reach and grounded (lake seed 154, scenario
 ;; lake-cv-bay-stop-south-shore).
+(deffunction clears-turned-60 "TRUE if a 30-degree ray ?r30 clears where her path turned 60 degrees
+  crosses it: beyond 1.3 * shore-fit-factor * ?td."
+  (?r30 ?td)
+  (>= ?r30 (* 1.3 ?*shore-fit-factor* ?td)))
+
 (deffunction open-turn-fits "TRUE if a turn of 30 or 60 degrees to side ?side (+1 starboard, -1 port)
-  onto a ray clear beyond ?need fits her path: the shore ahead ?ahead beyond m = shore-fit-factor * ?td
-  and, for 60 degrees, the 30-degree ray beyond 1.3 m (where her path crosses it)."
+  onto a ray clear beyond ?need fits her path: the shore ahead ?ahead beyond shore-fit-factor * ?td
+  and, for 60 degrees, the 30-degree ray beyond where her path crosses it (clears-turned-60)."
   (?side ?ahead ?p60 ?p30 ?s30 ?s60 ?need ?td)
   (bind ?m (* ?*shore-fit-factor* ?td))
   (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
   (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
-  (and (>= ?ahead ?m) (or (>= ?r30 ?need) (and (>= ?r60 ?need) (>= ?r30 (* 1.3 ?m))))))
+  (and (>= ?ahead ?m) (or (>= ?r30 ?need) (and (>= ?r60 ?need) (clears-turned-60 ?r30 ?td)))))
 
 (deffunction fitting-side "+1 (starboard) or -1 (port) when a turn to that side fits and one to the
   other does not: the whole 90 degrees (turn-fits), or when that fits neither side, a turn of 30 or
@@ -429,13 +434,13 @@
 ;; face, and grounded (lake seeds 30 and 76 with fitting-side).
 (deffunction open-turn-within "Signed turn (deg) to side ?side for a turn under way: open-turn-on,
   but 30 degrees instead of the whole 90 when that turn does not fit (turn-fits) and the 30-degree
-  ray is clear farther than the 60 and beyond 1.3 * shore-fit-factor * ?td (her path turned 30 and
-  more fits, see open-turn-fits): turning on past 30 would sweep her toward the nearer shore."
+  ray is clear farther than the 60 and beyond where her path turned 60 crosses it (clears-turned-60):
+  turning on past 30 would sweep her toward the nearer shore."
   (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
   (bind ?tu (open-turn-on ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
   (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
   (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
-  (if (and (>= (abs ?tu) 90.0) (> ?r30 ?r60) (>= ?r30 (* 1.3 ?*shore-fit-factor* ?td))
+  (if (and (>= (abs ?tu) 90.0) (> ?r30 ?r60) (clears-turned-60 ?r30 ?td)
            (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
    then (* (sign ?tu) 30.0) else ?tu))
 
