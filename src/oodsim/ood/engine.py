@@ -24,6 +24,7 @@ from ..errors import UserError
 from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout,
                     carry_rows, changed_cells, changed_cells4, contact_frame, keyed_frame, match_sorted, ship_frame,
                     shore_frame, zone_frame)
+from .colav import Planner, why_plan
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 from .quiet import READ_BACK, QuietContacts, soundness
@@ -505,7 +506,7 @@ class OODEngine:
     def __init__(self, world: str = "open", extra_rule_files: Iterable[str | Path] = (),
                  builtin: bool = True, params: Mapping[str, float] | None = None,
                  resolution: Mapping[str, float] | float | None = None, avoidance: str | None = None,
-                 air: bool = False, quiet_contacts: bool = True):
+                 air: bool = False, quiet_contacts: bool = True, chart=None):
         if world not in WORLD_RULE_FILES:
             raise UserError(f"world: unknown world {world!r} (expected one of {', '.join(WORLD_RULE_FILES)})")
         if avoidance is not None and avoidance not in AVOIDANCE:
@@ -526,6 +527,9 @@ class OODEngine:
                 r.delete()
         self.rule_files: dict[str, str] = {}  # rule name -> file that (last) defined it
         self.loaded_files: list[str] = []
+        self.planner = Planner(self.params, chart)  # colav-plan, the avoidance core (ood/colav.py)
+        self.env.define_function(self._colav_plan, name="colav-plan")
+        self._tick = None  # colav-clock's tick as last written
         self._load(RULES_DIR / TEMPLATE_FILE, TEMPLATE_FILE)
         for name, value in self.params.items():
             self.env.build(f"(defglobal ?*{clips_global(name)}* = {value!r})")
@@ -694,6 +698,7 @@ class OODEngine:
             self._tune_unread_positions()
             self._tune_quiet_contacts()
         self._set_now(float(t))
+        self._advance_clock(float(t))
         if not isinstance(ships, Frame):
             ships = ship_frame(ships)
         if contacts is not None and not isinstance(contacts, Frame):
@@ -710,6 +715,7 @@ class OODEngine:
                 (self._threats, threats)))
             self._air_facts = any(t.facts for t in self._air_tables)
         self.facts_written += written
+        self.planner.see(ships, contacts)
         for c in commands:
             self._cmd_tpl.assert_fact(entity=clips.Symbol(str(c["entity"])),
                                       order=clips.Symbol(str(c["order"])),
@@ -796,6 +802,29 @@ class OODEngine:
                 raise UserError("the rules no longer define ?*now* (templates.clp)")
         self._val.floatValue = _lib.CreateFloat(self._cenv, t)
         _lib.DefglobalSetValue(ptr, self._val)
+
+    def _advance_clock(self, t: float) -> None:
+        """colav-clock's tick = t // colav-replan: a new tick makes every avoidance plan again."""
+        tick = int(t // self.params["colav_replan"])
+        if tick == self._tick:
+            return
+        tpl = self.env.find_template("colav-clock")
+        for fact in tpl.facts():
+            fact.modify_slots(tick=tick)
+            break
+        else:
+            tpl.assert_fact(tick=tick)
+        self._tick = tick
+
+    def _colav_plan(self, own, course, speed, last_offset, last_factor, *roles):
+        """The host function colav-plan: (course speed offset factor why) of own ship's best manoeuvre."""
+        pairs = {str(roles[k]): str(roles[k + 1]) for k in range(0, len(roles) - 2, 3)}
+        situations = {str(roles[k]): str(roles[k + 2]) for k in range(0, len(roles) - 2, 3)}
+        choice = self.planner.choose(str(own), float(course), float(speed), pairs,
+                                     float(last_offset), float(last_factor))
+        if choice is None:
+            return [float(course), float(speed), 0.0, 1.0, "no picture of own ship: hold course and speed"]
+        return [choice.course, choice.speed, choice.offset, choice.factor, why_plan(choice, pairs, situations)]
 
     def _has_facts(self, template: bytes) -> bool:
         """Any fact of this template (one C lookup, one C call)?"""
@@ -914,6 +943,7 @@ class OODEngine:
         """Back to the loaded rules with no facts and no memory."""
         self._touched = True
         self._last_contacts = None
+        self._tick = None
         self.env.reset()
         for tbl in self._tables:
             tbl.forget()

@@ -29,6 +29,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "not_acting_speed": 2.0,  # kt: ... and changed speed less than this is not keeping clear
     "slow_factor": 0.5,  # fraction of base speed at close quarters
     "turn_settle": 5.0,  # deg: within this of the ordered heading = turn finished
+    "colav_replan": 5.0,  # s: the avoidance plans (colav-plan, ood/colav.py) are made again this often
     # s: crash-stop head reach / her speed (yd/s), by class (head-reach, collision.clp), from
     # `oodsim trial stop --class C --speed 12`: CV 1,138 yd, AOR 1,582 yd, CG 206 yd from 12 kt
     # (7.5 kt: 129, 195, 23 s; 18 kt: 196, 248, 38 s).  Other classes: tcpa_danger / 4.

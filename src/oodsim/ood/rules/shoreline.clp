@@ -78,57 +78,17 @@
    else (bind ?tu (open-turn-within ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
         (create$ ?tu ?tu)))
 
-;; Beyond the seed: an avoiding course that leads into shoal water (collision.clp's course-blocked)
-;; makes colreg-avoid-slow-instead keep her heading and take way off, "the shore rules keep her off
-;; the shore".  Its intent (level ?*collision*) used to keep the shore turns out too, until the
-;; shore was inside shore-emergency-factor * the limit: about one tactical diameter, too late for
-;; her advance in the turn (28 of 30 groundings of a 167-run lake study, e.g. seeds 42, 77, 81).
-;; So while her avoiding course is blocked and the shore ahead is inside shore-blocked-factor * the
-;; limit, the shore turn has the helm (the emergency level) and keeps the slower speed COLREG asked
-;; for.  Only for the shore ahead: keeping the heading is what would put her aground.
-(deffunction shore-intent-level "Intent level of a shore turn for ?o: the emergency level (minus
-  ?below) when the shore is inside shore-emergency-factor * the limit (shore-level), or the shore
-  ahead (?how) is inside shore-blocked-factor * the limit and her avoiding course is blocked by the
-  shore (course-blocked); else ?normal."
-  (?o ?how ?range ?limit ?normal ?below)
-  (if (and (eq ?how ahead) (< ?range (* ?*shore-blocked-factor* ?limit))
-           (any-factp ((?b course-blocked)) (eq ?b:own ?o)))
-   then (- ?*shore-emergency* ?below)
-   else (shore-level ?range ?limit ?normal ?below)))
-
-(deffunction shore-colreg-speed "Speed (kt) a shore turn of ?o orders: the lowest of ?speed and the
-  speed of a COLREG intent that yielded its heading (course-blocked), -1 (keep) if neither gives one
-  or that is her ordered speed ?os; never faster than ?os while the shore ahead ?ahead is inside
-  shore-stop-factor * ?td (her advance): a carrier stopped with the shore 404 yd ahead was sent
-  back to COLREG's 7.5 kt (lake seed 82).  Beyond it a ship stopped for the other gets under way
-  at COLREG's speed (colreg-stopped-past-get-under-way): held stopped by a shore turn's kept speed,
-  the carrier lay in the channel south of the island for 20 minutes until the cruiser ran into her
-  (lake seed 134)."
-  (?o ?speed ?os ?ahead ?td)
-  (bind ?s ?speed)
-  (if (any-factp ((?b course-blocked)) (eq ?b:own ?o)) then
-    (do-for-all-facts ((?i intent)) (and (eq ?i:own ?o) (= ?i:level ?*collision*) (>= ?i:speed 0.0))
-      (if (or (< ?s 0.0) (< ?i:speed ?s)) then (bind ?s ?i:speed))))
-  (if (and (< ?speed 0.0) (>= ?s ?os) (or (= ?s ?os) (< ?ahead (* ?*shore-stop-factor* ?td)))) then -1.0 else ?s))
-
-(deffunction why-shore-blocked "'; avoiding course blocked by the shore, S kt' when speed ?sp (kt)
-  comes from a COLREG intent that yielded its heading (shore-colreg-speed), else ''."
-  (?sp)
-  (if (>= ?sp 0.0) then (format nil "; avoiding course blocked by the shore, %s kt" (fmt-kt ?sp)) else ""))
-
 (deffunction why-shore-proposal "Why of taking a zone proposal (its own why, or made from its why-fn)."
   (?rg ?how ?lim ?ph ?sp ?pw ?pwf $?pwa)
   (if (neq ?pwf nil) then (bind ?pw (funcall ?pwf (expand$ ?pwa))))
-  (format nil "shore %s yd %s (limit %s yd); %s → steer %s%s" (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph)
-          (why-shore-blocked ?sp)))
+  (format nil "shore %s yd %s (limit %s yd); %s → steer %s" (fmt-yd ?rg) ?how (fmt-yd ?lim) ?pw (fmt-deg ?ph)))
 
 (deffunction why-shore-open "Why of an open-side shore turn."
   (?rg ?how ?lim ?tu ?target ?stop ?sp ?a ?o ?h ?v ?tu0)
   (format nil "shore %s yd %s (limit %s yd) → turn %d° to %s, open side, steer %s%s%s"
           (fmt-yd ?rg) ?how (fmt-yd ?lim) (integer (abs ?tu)) (if (> ?tu 0.0) then "starboard" else "port")
           (fmt-deg ?target) (why-shore-contact ?o ?h ?v ?tu0 ?tu)
-          (if (>= ?stop 0.0) then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a))
-           else (why-shore-blocked ?sp))))
+          (if (>= ?stop 0.0) then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a)) else "")))
 
 ;; Beyond the seed: a channel beacon may lie abaft her beam -- the oiler coming down the west shore
 ;; into the channel's west end passed close by beacon F and was told to steer at it, 141 degrees to
@@ -162,8 +122,8 @@
   (bind ?hd (shore-steer-or-keep ?h ?oh ?ph ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
                                  (if (eq ?tr yes) then ?lim else (* ?*shore-clear-factor* ?lim))
                                  (* ?*shore-stop-factor* ?td)))
-  (bind ?sp (shore-colreg-speed ?o -1.0 ?os ?a ?td))
-  (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore* 20)) (heading ?hd)
+  (bind ?sp -1.0)
+  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore* 20)) (heading ?hd)
                   (speed ?sp)
                   (rules ?fr ?pr shore-near-steer-proposal)
                   (why-fn why-shore-proposal) (why-args ?rg ?how ?lim ?ph ?sp ?pw ?pwf ?pwa))))
@@ -188,9 +148,9 @@
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)) (bind ?tu0 (* (sign ?tu0) 90.0)))
   (bind ?stop (if (swing-fits (sign ?tu) ?rate ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) then -1.0
                else (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
-  (bind ?sp (shore-colreg-speed ?o ?stop ?os ?a ?td))
+  (bind ?sp ?stop)
   (bind ?target (norm360 (+ ?h ?tu)))
-  (assert (intent (own ?o) (level (shore-intent-level ?o ?how ?rg ?lim ?*shore-open* 10))
+  (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore-open* 10))
                   (heading (shore-steer-or-keep ?h ?oh ?target ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90
                                                 (* ?*shore-clear-factor* ?lim) (* ?*shore-stop-factor* ?td)))
                   (speed ?sp)

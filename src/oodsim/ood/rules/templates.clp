@@ -49,6 +49,7 @@
   ?*not-acting-speed* = 2.0   ; kt: ... and speed less than this is not keeping clear
   ?*slow-factor* = 0.5        ; fraction of base speed at close quarters
   ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
+  ?*colav-replan* = 5.0       ; s: the avoidance plans are made again this often (colav-clock)
   ?*head-reach-time-cv* = 169.0 ; s: crash-stop head reach / speed (yd/s) of a CV (oodsim trial stop, 12 kt)
   ?*head-reach-time-aor* = 234.0 ; s: ... of an AOR
   ?*head-reach-time-cg* = 31.0 ; s: ... of a CG (other classes: tcpa-danger / 4)
@@ -161,10 +162,27 @@
   (slot speed (type FLOAT))                   ; kt: the avoiding speed
   (slot alter (type FLOAT) (default 0.0))     ; deg: course - base-heading, to starboard
   (slot since (type FLOAT) (default 0.0))     ; s
+  (slot acted (type FLOAT) (default 0.0))     ; s: when it became one to act on (action steer)
   (slot state (type SYMBOL) (allowed-symbols active clear) (default active))
   (slot intent (type STRING) (default ""))    ; e.g. "give way"
   (slot aim (type STRING) (default ""))       ; e.g. "to pass astern"
   (multislot rules (type SYMBOL)))            ; rules that shaped it, first = the classifier
+
+(deftemplate plan "The manoeuvre colav-plan chose for own ship's encounters (memory until re-planned)."
+  (slot own (type SYMBOL))
+  (slot tick (type INTEGER) (default -1))    ; colav-clock tick it was made in (-1: plan again)
+  (slot made (type FLOAT) (default 0.0))     ; s
+  (slot course (type FLOAT))                 ; deg true
+  (slot speed (type FLOAT))                  ; kt
+  (slot offset (type FLOAT) (default 0.0))   ; deg from the course held before, + = starboard
+  (slot factor (type FLOAT) (default 1.0))   ; of the speed held before
+  (slot why (type STRING) (default ""))      ; the situation, the manoeuvre and what it beat
+  (multislot rules (type SYMBOL)))
+
+(deftemplate colav-clock "Python advances the tick every colav-replan seconds: the plans are made again."
+  (slot tick (type INTEGER) (default 0)))
+
+(deffacts colav-clock-start (colav-clock (tick 0)))
 
 (deftemplate resume "After an encounter: go back to this course and speed (or the goal)."
   (slot own (type SYMBOL))

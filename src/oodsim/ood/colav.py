@@ -1,0 +1,360 @@
+"""The avoidance core: scenario-based predictive selection of a manoeuvre, called from the rules.
+
+The rules classify each encounter (COLREG Rules 13-17) and choose the constraints that follow; this
+module chooses the manoeuvre, as the thesis's rules called C functions for CPA.  It is the SB-MPC
+family of Johansen, Perez and Cristofaro (2016, "Ship collision avoidance and COLREGS compliance
+using simulation-based control behavior selection with predictive hazard assessment", IEEE T-ITS
+17(12)), as NTNU's colav-simulator uses it: a fixed set of candidate course offsets and speed
+factors, each predicted over a horizon with own ship's turning and speed response, every contact on
+her observed course and speed, and the chart; the candidate of least cost is ordered.
+
+    H(k) = max_i [ C_coll * R_i(k) + C_colreg * mu_i(k) ] + 0.1 * sum_i R_i(k) + G(k) + f(k) + g(k)
+
+R_i: predicted proximity to contact i, sum over the prediction of w(t) * ((d_safe / d)^2 - 1) where
+d < d_safe, w(t) = 1 / (1 + t / T_w); mu_i: COLREG penalties set by the rules' roles (a port
+alteration where the rules forbid one; crossing ahead of a vessel she must give way to); G: the
+chart, w(t) * (s_safe / s - 1) where the shore is nearer than s_safe along the first D_g yards of
+her path, and a grounding outright; f: the manoeuvre itself (course offset squared, speed lost);
+g: changing the last choice (hysteresis, so the order does not chatter between replans).
+
+Everything is read from own ship's facts and her contacts (what she perceives): never another
+ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ..errors import UserError
+from ..units import KNOT_IN_YDS
+
+# Role codes the rules pass for a contact (colav-plan's argument pairs: other code).
+ROLE_CODES = {
+    "monitor": 0,        # no encounter: collision cost only
+    "give-way": 1,       # crossing, she is on own starboard side: no port alteration, pass astern
+    "head-on": 2,        # meeting: no port alteration (Rule 14)
+    "overtaking": 3,     # own ship overtakes: either side, keep clear (Rule 13)
+    "stand-on": 4,       # own ship stands on (Rule 17): acting, no port turn for a vessel on her port side
+    "close-quarters": 5,  # best action whatever the side (Rules 8, 17 b)
+}
+OFFSETS_DEG = np.array([-90.0, -75.0, -60.0, -45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0,
+                        105.0, 120.0])  # course offsets from the nominal course (+ = starboard)
+SPEED_FACTORS = np.array([1.0, 0.5, 0.0])  # of the nominal speed (Johansen et al.: full, half, stop)
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Cost weights and scales of the evaluation (dimensionless costs, yards, seconds)."""
+
+    horizon_s: float = 900.0     # prediction horizon (the risk test's tcpa-act)
+    step_s: float = 5.0          # prediction step
+    safe_yd: float = 1200.0      # d_safe: predicted passing distance inside which proximity costs
+    weight_time_s: float = 600.0  # T_w: risk at t counts w(t) = 1 / (1 + t / T_w)
+    colreg: float = 6.0          # mu: a port alteration the rules forbid, or one not readily apparent
+    ahead: float = 3.0           # mu: crossing ahead of a vessel own ship gives way to
+    chart: float = 4.0           # G per unit of s_safe / s - 1
+    aground: float = 1000.0      # a predicted grounding or hull contact
+    offset: float = 1.0          # f: per (offset / 90)^2, port alterations x port_factor
+    port_factor: float = 1.5
+    speed: float = 1.5           # f: per unit of speed given up (1 - P)
+    change: float = 0.4          # g: per (change of offset / 90) and per change of P
+
+
+@njit(cache=True)
+def _grid_distance(grid, x0, y0, cell, x, y):
+    """Distance (yd) to land at (x, y) from the chart's distance grid (0 on land, off the grid)."""
+    i = int((x - x0) / cell)
+    j = int((y - y0) / cell)
+    if i < 0 or j < 0 or i >= grid.shape[0] or j >= grid.shape[1]:
+        return 0.0
+    return grid[i, j]
+
+
+@njit(cache=True)
+def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
+             last_offset, last_factor, grid, x0, y0, cell, w):
+    """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and
+    to land for each: (cost, near_yd, near_who, shore_yd), each (K,).
+
+    own: x, y, heading (deg), speed (kt), turn rate (deg/s), tactical diameter (yd), speed time
+    constant (s), length (yd), shore horizon D_g (yd), s_safe (yd).  Contacts: positions (yd),
+    velocities (yd/s), lengths (yd) and role codes (ROLE_CODES).  Own ship turns toward the candidate
+    course at up to the steady rate of her tactical circle, r = u / (TD / 2), reached with a lag
+    T = 0.46 TD / u (her advance beyond the circle); her speed follows the order with the speed
+    time constant (head reach / speed)."""
+    horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
+    k_colreg, k_ahead, k_chart, k_ground = w[4], w[5], w[6], w[7]
+    k_off, port_f, k_speed, k_change, alter_min = w[8], w[9], w[10], w[11], w[12]
+    px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
+                                                              own[5], own[6], own[7], own[8], own[9])
+    kt = KNOT_IN_YDS
+    n = cx.shape[0]
+    steps = int(horizon / dt)
+    nk = offsets.shape[0] * factors.shape[0]
+    cost = np.empty(nk)
+    near = np.empty(nk)
+    who = np.empty(nk, dtype=np.int64)
+    shore = np.empty(nk)
+    risk = np.empty(n)
+    dmin = np.empty(n)
+    ahead = np.empty(n, dtype=np.bool_)
+    k = 0
+    for a in range(offsets.shape[0]):
+        off = offsets[a]
+        course = (nominal_course + off) % 360.0
+        for b in range(factors.shape[0]):
+            fac = factors[b]
+            u_c = nominal_speed * fac
+            x, y, psi, u, r = px0, py0, psi0, u0, r0
+            for i in range(n):
+                risk[i] = 0.0
+                dmin[i] = 1.0e12
+                ahead[i] = False
+            g = 0.0
+            s_min = 1.0e12
+            travelled = 0.0
+            for j in range(1, steps + 1):
+                t = j * dt
+                # own ship: heading toward the candidate course, rate lag, speed lag (Euler, dt)
+                err = (course - psi + 540.0) % 360.0 - 180.0
+                v = u * kt
+                r_max = math.degrees(v / (0.5 * td)) if td > 0.0 else 0.0
+                r_want = min(r_max, abs(err) / dt) * (1.0 if err >= 0.0 else -1.0)
+                lag = 0.46 * td / v if v > 0.1 else 1.0e9
+                lag = max(dt, min(lag, 120.0))
+                r += (r_want - r) * dt / lag
+                if abs(r) > r_max:
+                    r = r_max if r > 0.0 else -r_max
+                psi = (psi + r * dt) % 360.0
+                u += (u_c - u) * min(1.0, dt / max(tau_u, dt))
+                hr = math.radians(psi)
+                step = u * kt * dt
+                x += step * math.sin(hr)
+                y += step * math.cos(hr)
+                travelled += step
+                wt = 1.0 / (1.0 + t / t_w)
+                if grid.shape[0] > 0 and travelled <= d_g:
+                    s = _grid_distance(grid, x0, y0, cell, x, y)
+                    if s < s_min:
+                        s_min = s
+                    if s < 0.5 * length:
+                        g += k_ground * wt
+                    elif s < s_safe:
+                        g = max(g, k_chart * wt * (s_safe / s - 1.0))
+                for i in range(n):
+                    qx = cx[i] + cvx[i] * t
+                    qy = cy[i] + cvy[i] * t
+                    dx = x - qx
+                    dy = y - qy
+                    d = math.sqrt(dx * dx + dy * dy)
+                    if d < dmin[i]:
+                        dmin[i] = d
+                        # own ship ahead of her (forward of her beam, on her side of travel)
+                        ahead[i] = dx * cvx[i] + dy * cvy[i] > 0.0
+                    if d < 0.5 * (length + clen[i]) + 25.0:
+                        risk[i] += k_ground * wt
+                    elif d < d_safe:
+                        risk[i] = max(risk[i], wt * ((d_safe / d) ** 2 - 1.0))
+            worst = 0.0
+            total = 0.0
+            nearest = 1.0e12
+            nearest_i = -1
+            for i in range(n):
+                c = risk[i]
+                role = crole[i]
+                if (role == 1 or role == 2 or role == 4) and off < -2.0:
+                    c += k_colreg
+                if role == 1 and ahead[i] and dmin[i] < 2.0 * d_safe:
+                    c += k_ahead
+                if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0:
+                    c += k_colreg  # not readily apparent (Rule 8 b)
+                worst = max(worst, c)
+                total += risk[i]
+                if dmin[i] < nearest:
+                    nearest = dmin[i]
+                    nearest_i = i
+            f = k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0) + k_speed * (1.0 - fac)
+            ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
+            cost[k] = worst + 0.1 * total + g + f + ch
+            near[k] = nearest
+            who[k] = nearest_i
+            shore[k] = s_min
+            k += 1
+    return cost, near, who, shore
+
+
+def distance_grid(chart, cell: float = 25.0):
+    """The chart's distance-to-land raster (yd; 0 on land), built once per chart: (grid, x0, y0, cell)."""
+    cached = chart.__dict__.get("_colav_grid")
+    if cached is not None:
+        return cached
+    from scipy.ndimage import distance_transform_edt
+
+    xmin, ymin, xmax, ymax = chart.bounds
+    x0, y0 = xmin - 2 * cell, ymin - 2 * cell
+    nx = int(math.ceil((xmax - x0) / cell)) + 3
+    ny = int(math.ceil((ymax - y0) / cell)) + 3
+    gx, gy = np.meshgrid(x0 + (np.arange(nx) + 0.5) * cell, y0 + (np.arange(ny) + 0.5) * cell, indexing="ij")
+    water = np.asarray(chart.is_water(gx.ravel(), gy.ravel()), dtype=bool).reshape(nx, ny)
+    grid = distance_transform_edt(water) * cell
+    out = chart.__dict__["_colav_grid"] = (np.ascontiguousarray(grid, dtype=np.float64), x0, y0, cell)
+    return out
+
+
+_NO_GRID = (np.zeros((0, 0)), 0.0, 0.0, 1.0)
+
+
+@dataclass
+class Choice:
+    """The manoeuvre chosen and what it beat, for the order and its why."""
+
+    course: float
+    speed: float
+    offset: float
+    factor: float
+    cost: float
+    near_yd: float
+    near_who: str
+    shore_yd: float
+    keep_cost: float      # holding the nominal course and speed
+    keep_near_yd: float
+    other_side: str       # the best candidate turning the other way, as text
+
+
+def _side(offset: float) -> str:
+    return "hold course" if abs(offset) < 1e-9 else f"{abs(offset):.0f}° to {'starboard' if offset > 0 else 'port'}"
+
+
+def _speed_text(factor: float) -> str:
+    return "stop" if factor == 0.0 else ("half speed" if factor < 1.0 else "full speed")
+
+
+class Planner:
+    """colav-plan for one engine: reads own ship's row and her contacts from the frames the engine
+    wrote this cycle (her perception), the chart's distance grid, and her class's speed response."""
+
+    def __init__(self, params: dict, chart=None, weights: Weights | None = None):
+        self.params = params
+        self.weights = weights or Weights()
+        self._w = np.array([self.weights.horizon_s, self.weights.step_s, self.weights.safe_yd,
+                            self.weights.weight_time_s, self.weights.colreg, self.weights.ahead,
+                            self.weights.chart, self.weights.aground, self.weights.offset,
+                            self.weights.port_factor, self.weights.speed, self.weights.change,
+                            float(params["alter"])])
+        self.grid = distance_grid(chart) if chart is not None else _NO_GRID
+        z = np.zeros(1)
+        evaluate(np.zeros(10), 0.0, 0.0, z, z, z, z, z, np.zeros(1, dtype=np.int64), OFFSETS_DEG[:1],
+                 SPEED_FACTORS[:1], 0.0, -1.0, *_NO_GRID, self._w)  # load the compiled code now
+        self.ships = None  # this cycle's ship and contact frames (set by the engine before the rules run)
+        self.contacts = None
+        self._index = (None, {})
+        self.calls = 0
+
+    def see(self, ships, contacts) -> None:
+        self.ships, self.contacts = ships, contacts
+
+    def _own_row(self, own: str) -> int | None:
+        if self._index[0] is not self.ships.sig:
+            self._index = (self.ships.sig, {k[0]: i for i, k in enumerate(self.ships.keys())})
+        return self._index[1].get(own)
+
+    def _speed_time(self, cls: str) -> float:
+        return float(self.params.get(f"head_reach_time_{cls.lower()}", 0.25 * self.params["tcpa_danger"]))
+
+    def choose(self, own: str, nominal_course: float, nominal_speed: float, roles: dict[str, str],
+               last_offset: float = 0.0, last_factor: float = -1.0) -> Choice | None:
+        """The least-cost manoeuvre for `own` (None if she is not in this cycle's frames)."""
+        if self.ships is None:
+            return None
+        i = self._own_row(own)
+        if i is None:
+            return None
+        s = self.ships.num[i]
+        cls = self.ships.sym[i][0]
+        td = float(s[8])
+        gnct = max(self.params["gnct_min"], self.params["gnct_factor"] * td)
+        ownv = np.array([s[0], s[1], s[2], s[3], s[13], td, self._speed_time(cls), s[7],
+                         1.5 * gnct, 0.4 * gnct])
+        names, cx, cy, cvx, cvy, clen, crole = self._contacts(i, float(s[0]), float(s[1]), roles)
+        self.calls += 1
+        grid, x0, y0, cell = self.grid
+        cost, near, who, shore = evaluate(ownv, float(nominal_course), float(nominal_speed), cx, cy, cvx, cvy,
+                                          clen, crole, OFFSETS_DEG, SPEED_FACTORS, float(last_offset),
+                                          float(last_factor), grid, x0, y0, cell, self._w)
+        k = int(np.argmin(cost))
+        nf = SPEED_FACTORS.shape[0]
+        off, fac = float(OFFSETS_DEG[k // nf]), float(SPEED_FACTORS[k % nf])
+        keep = int(np.flatnonzero(OFFSETS_DEG == 0.0)[0]) * nf
+        other = [j for j in range(len(cost)) if (OFFSETS_DEG[j // nf] < 0) != (off < 0) and OFFSETS_DEG[j // nf] != 0]
+        if other:
+            j = min(other, key=lambda j: cost[j])
+            other_text = (f"{_side(float(OFFSETS_DEG[j // nf]))} at {_speed_text(float(SPEED_FACTORS[j % nf]))} "
+                          f"(passes {near[j]:,.0f} yd, cost {cost[j]:.2f})")
+        else:
+            other_text = ""
+        return Choice(course=(nominal_course + off) % 360.0, speed=nominal_speed * fac, offset=off, factor=fac,
+                      cost=float(cost[k]), near_yd=float(near[k]),
+                      near_who=names[who[k]] if who[k] >= 0 else "", shore_yd=float(shore[k]),
+                      keep_cost=float(cost[keep]), keep_near_yd=float(near[keep]), other_side=other_text)
+
+    def _contacts(self, i: int, x: float, y: float, roles: dict[str, str]):
+        """Own ship i's contacts as arrays: names, positions, velocities (yd/s), lengths, role codes."""
+        con = self.contacts
+        if con is None or len(con) == 0 or con.own is None:
+            z = np.zeros(0)
+            return [], z, z, z, z, z, np.zeros(0, dtype=np.int64)
+        lo, hi = np.searchsorted(con.own, [i, i + 1])
+        rows = con.num[lo:hi]
+        names = [con.key(j)[1] if con.key is not None else con.keys()[j][1] for j in range(lo, hi)]
+        rg, tb, xh, xs = rows[:, 0], np.radians(rows[:, 1]), np.radians(rows[:, 7]), rows[:, 8] * KNOT_IN_YDS
+        cx = x + rg * np.sin(tb)
+        cy = y + rg * np.cos(tb)
+        cvx = xs * np.sin(xh)
+        cvy = xs * np.cos(xh)
+        clen = np.array([_class_length(con.sym[j][0]) for j in range(lo, hi)])
+        rel = rows[:, 2]
+        crole = np.array([_role_for(ROLE_CODES.get(roles.get(nm, "monitor"), 0), rel[k])
+                          for k, nm in enumerate(names)], dtype=np.int64)
+        return names, cx, cy, cvx, cvy, clen, crole
+
+
+def _role_for(code: int, rel_bearing: float) -> int:
+    """A stand-on vessel acting alone may not turn to port for a vessel on her port side (Rule 17 c):
+    the port-alteration penalty applies to stand-on contacts on the port side only."""
+    if code == ROLE_CODES["stand-on"] and rel_bearing < 180.0:
+        return ROLE_CODES["close-quarters"]
+    return code
+
+
+_LENGTHS: dict[str, float] = {}
+
+
+def _class_length(cls: str) -> float:
+    """Hull length (yd) of a contact's class from its class file; 200 yd for a class we do not know."""
+    if cls not in _LENGTHS:
+        from ..shipclass import load_class
+
+        try:
+            _LENGTHS[cls] = float(load_class(cls).length_yd)
+        except UserError:  # a class we have no file for (a DIS entity of another simulator)
+            _LENGTHS[cls] = 200.0
+    return _LENGTHS[cls]
+
+
+def why_plan(c: Choice, roles: dict[str, str], situations: dict[str, str]) -> str:
+    """One line: the situation (the nearest encounter first, as "meeting: B, ..."), the manoeuvre
+    chosen and what it beat."""
+    order = sorted(situations, key=lambda o: o != c.near_who)
+    sit = "; ".join(f"{situations[o]}: {o} ({roles[o]})" for o in order)
+    man = _side(c.offset) + ("" if c.factor == 1.0 else f", {_speed_text(c.factor)}")
+    near = f"passes {c.near_who} {c.near_yd:,.0f} yd" if c.near_who else "no contact near"
+    shore = f", shore {c.shore_yd:,.0f} yd" if c.shore_yd < 1.0e11 else ""
+    beat = f"holding course and speed (passes {c.keep_near_yd:,.0f} yd, cost {c.keep_cost:.2f})"
+    if c.other_side:
+        beat += f" and the best the other way, {c.other_side}"
+    return (f"{sit} → plan: {man}, steer {c.course:03.0f} at {c.speed:.1f} kt, {near}{shore} "
+            f"(cost {c.cost:.2f}); beat {beat}")
