@@ -1,7 +1,7 @@
 """Encounters found in the tracks, and COLREG scores (Rules 8, 14, 15, 17) from orders + tracks.
 
 An encounter is a run of samples where a pair has risk of collision by the rules' own test
-(range < act_range, CPA < cpa_risk, 0 <= TCPA < tcpa_act), gaps up to `MERGE_GAP_S` merged, up to
+(range < act_range, CPA < cpa_risk, 0 < TCPA < tcpa_act), gaps up to `MERGE_GAP_S` merged, up to
 the closest approach that follows.  The situation is classified from the geometry at its onset.
 How each rule is scored is written out in docs/eval.md.
 """
@@ -204,7 +204,7 @@ def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometr
             if a not in ood and b not in ood:
                 continue
             g = pair_geometry(tr, a, b)
-            risk = ((g.range_yd < p["act_range"]) & (g.cpa_yd < p["cpa_risk"]) & (g.tcpa_s >= 0)
+            risk = ((g.range_yd < p["act_range"]) & (g.cpa_yd < p["cpa_risk"]) & (g.tcpa_s > 0)
                     & (g.tcpa_s < p["tcpa_act"]))
             eps = episodes(risk, max_gap=int(round(MERGE_GAP_S / dt)))
             for j, (s, e) in enumerate(eps):

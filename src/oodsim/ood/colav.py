@@ -323,9 +323,9 @@ class Planner:
 
 
 def _role_for(code: int, rel_bearing: float) -> int:
-    """A stand-on vessel acting alone may not turn to port for a vessel on her port side (Rule 17 c):
-    the port-alteration penalty applies to stand-on contacts on the port side only."""
-    if code == ROLE_CODES["stand-on"] and rel_bearing < 180.0:
+    """A stand-on vessel acting alone may not turn to port for a vessel crossing from her port side
+    (Rule 17 c): the port-alteration penalty applies to stand-on contacts forward of her port beam."""
+    if code == ROLE_CODES["stand-on"] and not 270.0 <= rel_bearing < 360.0:
         return ROLE_CODES["close-quarters"]
     return code
 

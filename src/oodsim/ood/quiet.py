@@ -7,7 +7,7 @@ contact writes, 85 % were of such contacts (docs/benchmarks.md, seventh session)
 
 Every built-in rule that reads a contact either joins it with a fact about the same pair (`risk`,
 `encounter`, `course-blocked`, `resume`, `slow-risk`), or is gated by the contact's own numbers
-(`colreg-contact-risk-flag` and its clear: range < act-range, CPA < cpa-risk, 0 <= TCPA < tcpa-act) or
+(`colreg-contact-risk-flag` and its clear: range < act-range, CPA < cpa-risk, 0 < TCPA < tcpa-act) or
 by her ship's (`transit-goal-slow-risk-flag`: inside goal-slow-range of her goal).  The shore and zone
 rules scan all of a ship's contacts (`contacts-cpa-min`), but only for ships with shore or zone
 facts, and `colreg-both-stopped-get-under-way` reads the other ship's contact of her own active

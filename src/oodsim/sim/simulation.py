@@ -80,7 +80,7 @@ class Simulation:
         self.engine = OODEngine(world=scenario.world,
                                 extra_rule_files=tuple(scenario.rules) + tuple(self.opt.rule_files),
                                 builtin=self.opt.builtin_rules, params=params or None,
-                                avoidance=scenario.avoidance, air=bool(air_specs))
+                                avoidance=scenario.avoidance, air=bool(air_specs), chart=scenario.chart)
         self.inputs = OODInputs(self.fleet)
         self.air = AirOps(air_specs, self.engine.params)  # helicopters, hostile aircraft, SAMs in flight
         self.k = 0

@@ -24,14 +24,14 @@
 
 ;;; ---------------------------------------------------------------- risk of collision
 (defrule colreg-contact-risk-flag
-  "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in [0, tcpa-act).  The risk stays
+  "Risk of collision: inside act-range, CPA under cpa-risk, TCPA in (0, tcpa-act): closing.  The risk stays
    while the contact does (colreg-contact-risk-clear): asserted with logical support, it was
    retracted and asserted again, waking every rule that reads it, whenever the contact's numbers moved."
   (declare (salience ?*assess*))
   (contact (own ?o) (other ?c)
            (range ?r&:(< ?r ?*act-range*))
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*))
-           (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-act*))))
+           (tcpa ?tc&:(and (> ?tc 0.0) (< ?tc ?*tcpa-act*))))
   (not (risk (own ?o) (other ?c)))
   =>
   (assert (risk (own ?o) (other ?c))))
@@ -43,7 +43,7 @@
   (not (contact (own ?o) (other ?c)
                 (range ?r&:(< ?r ?*act-range*))
                 (cpa ?cpa&:(< ?cpa ?*cpa-risk*))
-                (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-act*)))))
+                (tcpa ?tc&:(and (> ?tc 0.0) (< ?tc ?*tcpa-act*)))))
   =>
   (retract ?k))
 
@@ -283,25 +283,24 @@
 
 ;;; ---------------------------------------------------------------- end of an encounter
 (deffunction resume-clears "TRUE if own ship steering ?h at ?s kt (the course she would resume)
-  would pass the contact at least clear-range off, or is opening from her (TCPA < 0), or the CPA is
-  tcpa-act or more away."
+  would pass the contact at least clear-range off, or is opening from her (TCPA < 0)."
   (?rg ?tb ?xh ?xs ?h ?s)
   (bind ?r (cpa-at ?rg ?tb ?xh ?xs ?h ?s))
-  (or (>= (nth$ 1 ?r) ?*clear-range*) (< (nth$ 2 ?r) 0.0) (>= (nth$ 2 ?r) ?*tcpa-act*)))
+  (or (>= (nth$ 1 ?r) ?*clear-range*) (< (nth$ 2 ?r) 0.0)))
 
 (defrule colreg-encounter-past-clear
-  "Past CPA (TCPA < 0) and beyond clear-range, or not so far but the course she would resume
+  "Past CPA or no longer closing (TCPA <= 0) and beyond clear-range, or not so far but the course she would resume
    (the goal bearing, else the base course, at the base speed) passes the other at least
-   clear-range off or opens from her: the encounter is over; until then the give-way vessel keeps
-   clear (Rules 8 d, 16: keep well clear until finally past and clear).  A stand-on vessel (holding,
-   or having acted alone under Rule 17 a ii) is clear as soon as the CPA is past: keeping clear of
-   her course and speed is the other's duty (Rule 17 d)."
+   clear-range off or opens from her: the encounter is over.  Until then a ship that has
+   manoeuvred keeps clear (Rules 8 d, 16: keep well clear until finally past and clear) instead of
+   turning back into the situation.  A stand-on vessel still holding is clear as soon as the CPA
+   is past: keeping clear of her course and speed is the other's duty (Rule 17 d)."
   (declare (salience (+ ?*assess* 10)))
-  ?e <- (encounter (own ?o) (other ?c) (state active) (role ?role) (base-heading ?bh) (base-speed ?bs))
-  (contact (own ?o) (other ?c) (tcpa ?tc&:(< ?tc 0.0)) (range ?r)
+  ?e <- (encounter (own ?o) (other ?c) (state active) (action ?act) (base-heading ?bh) (base-speed ?bs))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(<= ?tc 0.0)) (range ?r)
            (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
   (ship (id ?o) (has-goal ?g) (goal-bearing ?gb))
-  (test (or (> ?r ?*clear-range*) (eq ?role stand-on)
+  (test (or (> ?r ?*clear-range*) (eq ?act hold)
             (resume-clears ?r ?tb ?xh ?xs (if (eq ?g yes) then ?gb else ?bh) ?bs)))
   =>
   (modify ?e (state clear)))

@@ -32,7 +32,7 @@
 ;;; the engine starts (before the rule files), so a user rule file loaded later can override.
 (defglobal
   ?*act-range* = 12000.0      ; yd: contacts farther than this are not assessed for risk
-  ?*cpa-risk* = 2000.0        ; yd: CPA under this, TCPA in [0, tcpa-act) = risk of collision
+  ?*cpa-risk* = 2000.0        ; yd: CPA under this, TCPA in (0, tcpa-act): closing = risk of collision
   ?*tcpa-act* = 900.0         ; s: act on a risk when TCPA is under this
   ?*cpa-danger* = 800.0       ; yd: close quarters: slow down, stand-on vessel acts
   ?*tcpa-danger* = 300.0      ; s: close quarters when TCPA is under this
@@ -611,7 +611,7 @@
 
 (deffunction risk-at "TRUE if CPA ?cpa (yd) and TCPA ?tc (s) are a risk of collision (as colreg-contact-risk-flag)."
   (?cpa ?tc)
-  (and (< ?cpa ?*cpa-risk*) (>= ?tc 0.0) (< ?tc ?*tcpa-act*)))
+  (and (< ?cpa ?*cpa-risk*) (> ?tc 0.0) (< ?tc ?*tcpa-act*)))
 
 (defglobal
   ?*box-margin* = 1500.0        ; yd: depth of the ships' eight edge boxes inside the area

@@ -24,7 +24,7 @@
 
 (defrule transit-goal-slow-risk-flag
   "Inside goal-slow-range, not yet slowed: at goal-slow-speed on the goal bearing this contact would
-   come into risk of collision (CPA under cpa-risk, TCPA in [0, tcpa-act)), closer than at the
+   come into risk of collision (CPA under cpa-risk, TCPA in (0, tcpa-act): closing), closer than at the
    present speed -- slowing down across the bow of a crossing vessel makes the close-quarters
    situation that keeping the speed avoids (Rules 7, 8 a, 17 a i)."
   (declare (salience ?*assess*))
