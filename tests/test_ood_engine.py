@@ -33,8 +33,11 @@ def test_rule_names_follow_concern_situation_action():
     eng = OODEngine("lake")
     prefix = {"collision.clp": "colreg-", "shoreline.clp": "shore-", "zones.clp": "zone-",
               "transit.clp": "transit-", "templates.clp": "ood-"}
+    # colreg-plan (the call of the avoidance core, colav-plan) is the one two-part name: it is no
+    # situation's rule but the planning step of every encounter that acts
+    two_part = {"colreg-plan"}
     for name, fname in eng.rules():
-        assert name.startswith(prefix[fname]) and name.count("-") >= 2, (name, fname)
+        assert name.startswith(prefix[fname]) and (name.count("-") >= 2 or name in two_part), (name, fname)
     assert {f for _, f in eng.rules()} == {"templates.clp", *WORLD_RULE_FILES["lake"]}
 
 
@@ -79,18 +82,24 @@ def test_params_reach_the_rules():
 
 
 def test_user_file_overrides_a_builtin_rule_by_name(tmp_path):
-    p = Path(__file__).parent / "data" / "meeting_60.clp"
+    # the user's colreg-avoid-steer steers 60 to starboard of the course held before, whatever the plan
+    p = Path(__file__).parent / "data" / "avoid_steer_60.clp"
     eng = OODEngine("open", extra_rule_files=[p])
-    assert sum(1 for n, _ in eng.rules() if n == "colreg-meeting-detect") == 1
-    assert dict(eng.rules())["colreg-meeting-detect"] == str(p)
+    assert sum(1 for n, _ in eng.rules() if n == "colreg-avoid-steer") == 1
+    assert dict(eng.rules())["colreg-avoid-steer"] == str(p)
     o = eng.decide(0.0, meeting(), contacts(meeting()))
     assert sorted(x.heading for x in o) == [60.0, 240.0]
+    assert all(x.why == "user turn" for x in o)
 
 
 def test_user_file_overrides_a_param_global(tmp_path):
-    p = write(tmp_path, "(defglobal ?*alter* = 40.0)\n")
-    o = OODEngine("open", extra_rule_files=[p]).decide(0.0, meeting(), contacts(meeting()))
-    assert sorted(x.heading for x in o) == [40.0, 220.0]
+    # act-range 4,000 yd: the meeting 10,000 yd apart is not yet assessed; at 3,000 yd it is
+    p = write(tmp_path, "(defglobal ?*act-range* = 4000.0)\n")
+    eng = OODEngine("open", extra_rule_files=[p])
+    assert eng.decide(0.0, meeting(), contacts(meeting())) == []
+    s = meeting()
+    s["y"] = np.array([-1500.0, 1500.0])
+    assert sorted(x.ship for x in eng.decide(1.0, s, contacts(s))) == ["A", "B"]
 
 
 def test_templates_only_then_a_user_order(tmp_path):
@@ -118,7 +127,8 @@ def test_orders_that_change_nothing_are_dropped():
     o = eng.decide(0.0, s, contacts(s))
     s["ordered_heading"] = np.array([x.heading for x in sorted(o, key=lambda x: x.ship)])
     s["y"] = s["y"] + np.array([10.0, -10.0])
-    assert eng.decide(1.0, s, contacts(s)) == []
+    # t = 5 s: the next colav tick (colav-replan), every plan is made again -- to the same orders
+    assert eng.decide(DEFAULT_PARAMS["colav_replan"], s, contacts(s)) == []
     assert eng.last_firings > 0  # the rules ran and re-asserted the same intents
 
 

@@ -59,7 +59,15 @@ def test_every_builtin_rule_reading_contacts_is_paired_or_one_of_the_gated_three
     assert soundness(rules, {f.name: str(f) for f in eng.env.functions()}, rules) is None
     paired = [n for n, t in rules.items() if re.search(r"\(contact \(own", t.split("=>")[0])
               and any(f"({p} (own" in t for p in PAIR_TEMPLATES)]
-    assert len(paired) >= 20  # the COLREG rules: detect, act, clear
+    # the COLREG rules that read contacts: risk, detect, act, hold, clear (the manoeuvre itself is
+    # colav-plan's, which reads the cycle's contact frame, quiet contacts included, not the facts)
+    colreg = {"colreg-contact-risk-flag", "colreg-contact-risk-clear", "colreg-meeting-detect",
+              "colreg-overtaking-detect", "colreg-overtaken-detect", "colreg-crossing-starboard-give-way",
+              "colreg-crossing-port-stand-on", "colreg-crossing-both-starboard-stand-on",
+              "colreg-close-quarters-detect", "colreg-stand-on-act", "colreg-stand-on-hold",
+              "colreg-encounter-past-clear", "colreg-encounter-far-clear", "colreg-encounter-lost-clear",
+              "colreg-stand-on-released-clear"}
+    assert colreg <= set(paired), colreg - set(paired)
 
 
 def test_the_shore_rules_that_scan_contacts_have_a_shore_or_zone_fact_of_their_ship():
