@@ -179,16 +179,15 @@
 ;;; ---------------------------------------------------------------- the stand-on vessel acts
 (defrule colreg-stand-on-act
   "Rule 17 a ii, b: the give-way vessel is not taking appropriate action -- stand-on-wait after the
-   encounter began she has not changed course or speed (not-acting), or the CPA is still under
-   cpa-danger -- with the CPA under cpa-risk within tcpa-stand-on; or close quarters: own ship acts
+   encounter began she has not changed course or speed (not-acting) -- with the CPA under cpa-risk
+   within tcpa-stand-on; or close quarters (whatever she did: a wrong turn too): own ship acts
    alone.  The plan chooses how, never to port for a vessel on her port side (Rule 17 c)."
   (declare (salience ?*assess*))
   ?e <- (encounter (own ?o) (other ?c) (action hold) (state active)
                    (other-heading ?xh0) (other-speed ?xs0) (since ?since) (rules $?r))
   (contact (own ?o) (other ?c) (other-heading ?xh) (other-speed ?xs)
            (cpa ?cpa&:(< ?cpa ?*cpa-risk*)) (tcpa ?tc&:(and (>= ?tc 0.0) (< ?tc ?*tcpa-stand-on*))))
-  (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*)
-                 (or (not-acting ?xh0 ?xs0 ?xh ?xs) (< ?cpa ?*cpa-danger*)))
+  (test (or (and (> (- ?*now* ?since) ?*stand-on-wait*) (not-acting ?xh0 ?xs0 ?xh ?xs))
             (and (< ?cpa ?*cpa-danger*) (< ?tc ?*tcpa-danger*))))
   =>
   (modify ?e (action steer) (acted ?*now*)
