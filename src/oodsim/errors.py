@@ -8,3 +8,7 @@ class UserError(Exception):
     """
 
     exit_code = 2
+
+
+class CommandRefused(UserError):
+    """A user command that cannot be carried out now (already logged as a `refused` event); the run goes on."""

@@ -81,6 +81,7 @@ class AirOps:
         self.sam_p = None
         self.sam_orders = None
         self.shots = 0
+        self.gone: dict[str, str] = {}  # aircraft destroyed -> how (for the reason a later command is refused)
         self.counts = {"launches": 0, "impacts": 0, "misses": 0, "landings": 0, "takeoffs": 0}
 
     # ------------------------------------------------------------------ who is here
@@ -343,6 +344,7 @@ class AirOps:
                 hit[k] = False
                 continue
             destroyed.add(tg)
+            self.gone[tg] = f"destroyed by {self.sam_ids[k]} at {t:g} s"
             p = m0.position()[k] + s_star[k] * (m1.position()[k] - m0.position()[k])
             self.counts["impacts"] += 1
             sim.emit({"t": t, "entity": self.sam_ids[k], "kind": "impact", "target": tg,

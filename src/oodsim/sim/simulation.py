@@ -15,19 +15,20 @@ from scipy.spatial import cKDTree
 
 
 from ..dynamics.ship import load_kernels as load_physics_kernels, step as physics_step
-from ..errors import UserError
+from ..errors import CommandRefused, UserError
 from ..sensing.contacts import contacts as sense_contacts
 from ..sensing.hulls import hull_aground, hull_overlaps
 from ..sensing.shore import shore_ahead
 from ..sensing.zones import zone_info
 from ..shipclass import load_class
-from ..world.scenario import SURFACE_CLASSES, Scenario, check_command
+from ..world.scenario import SURFACE_CLASSES, Scenario
 from ..sensing.box import box_cells
 from ..sensing.geometry import DENSE_SHIPS
 from ..sensing.neighbours import NeighbourList
 from .air_ops import AirOps
 from .cycle import FusedCycle
 from .fleet import Fleet
+from .refusal import why_refused
 from .situation import OODInputs
 
 SENSOR_RANGE_YD = 12000.0  # contacts reported to the OOD: the rules act inside 12,000 yd (act-range)
@@ -120,21 +121,31 @@ class Simulation:
     def command(self, entity: str, order: str, on: str | None = None, target: str | None = None) -> dict:
         """Queue a user command for the next decision cycle; it reaches CLIPS as a `command` fact.
 
-        Raises UserError for an unknown entity or order, or one the entity cannot take.
+        One that cannot be carried out now (unknown or gone entity, wrong order ...) is a `refused`
+        event and raises CommandRefused (a UserError); the run goes on.
         """
-        known = {**dict(zip(self.fleet.ids, self.fleet.classes)), **self.air.classes()}
-        problem = check_command(known, entity, order, on, target)
-        if problem:
-            raise UserError(f"command: {problem}")
+        reason = why_refused(self, entity, order, on, target)
+        if reason:
+            raise self.refuse(entity, order, on or target, reason)
         record = {"t": round(self.t, 3), "entity": entity, "order": order, "on": on or target}
         self._pending.append(record)
         self.emit({**record, "kind": "command"})
         return record
 
+    def refuse(self, entity, order, ref, reason: str) -> CommandRefused:
+        """Log and count a command that cannot be carried out; returns the error for the caller to raise."""
+        self.stats.refused += 1
+        self.emit({"t": round(self.t, 3), "entity": entity or "", "kind": "refused", "order": order,
+                   "on": ref, "reason": reason})
+        return CommandRefused(f"{order} refused: {reason}")
+
     def _due_commands(self) -> list[dict]:
         while self._scripted and self._scripted[0].t <= self.t + 1e-9:
             c = self._scripted.pop(0)
-            self.command(c.entity, c.order, c.on, c.target)
+            try:
+                self.command(c.entity, c.order, c.on, c.target)
+            except CommandRefused:  # logged and counted: a stale order never ends the run
+                pass
         out, self._pending = self._pending, []
         return out
 
@@ -273,7 +284,7 @@ class Simulation:
             self.air.apply(self, self.engine.air_orders, self.engine.launches)
         for n in self.engine.notices:
             self.stats.refused += n["kind"] == "refused"
-            self.emit({"t": round(self.t, 3), **n})
+            self.emit({"t": round(self.t, 3), **n, **({"reason": n["why"]} if n["kind"] == "refused" else {})})
         self.stats.decision_cycles += 1
         self.stats.rule_firings = self.engine.rule_firings
         if not orders:
