@@ -18,6 +18,8 @@ class DisObserver:
     5 s, a DR error above the threshold goes out at the next cycle.  ``every=1`` is every physics step.
     """
 
+    part = "DIS link"  # its name in a live run's faults
+
     def __init__(self, link: DisLink, every: int | None = None):
         if every is not None and int(every) < 1:
             raise ValueError(f"every={every}: expected a whole number of physics steps >= 1")

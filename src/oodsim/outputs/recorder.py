@@ -70,11 +70,23 @@ class RunRecorder:
         self._events_f.flush()
 
     def close(self) -> None:
+        """Flush, fsync and close both files; every file is closed even when one cannot be written
+        (a full disk), then the first such error is raised."""
+        first = None
         for f in (self._tracks_f, self._events_f):
-            if not f.closed:
+            if f.closed:
+                continue
+            try:
                 f.flush()
                 os.fsync(f.fileno())
+            except OSError as exc:
+                first = first or exc
+            try:
                 f.close()
+            except OSError as exc:  # the buffer could not be written: the file is closed all the same
+                first = first or exc
+        if first is not None:
+            raise first
 
     def write_summary(self, summary: dict) -> Path:
         path = self.dir / "summary.json"

@@ -12,7 +12,7 @@ from ..errors import UserError
 from ..outputs.plot_run import plot_run
 from ..outputs.recorder import RunRecorder, read_events
 from ..world.scenario import load_scenario
-from .observers import RecorderObserver
+from .observers import RecorderObserver, start_event
 from .simulation import SimOptions, Simulation
 
 
@@ -123,9 +123,7 @@ def run(args) -> int:
     if tracer is not None:
         tracer.open(out / "trace.log")
     sim.observers.append(RecorderObserver(recorder, 1.0 / args.track_hz))
-    recorder.event({"t": 0.0, "entity": "", "kind": "start", "scenario": scenario.name, "seed": scenario.seed,
-                    "entities": [{"id": e.id, "class": e.cls, "x": e.x, "y": e.y, "heading": e.heading,
-                                  "speed": e.speed, "behavior": e.behavior} for e in scenario.entities]})
+    recorder.event(start_event(scenario))
     bar = None
     if not args.quiet and not args.realtime:
         from tqdm import tqdm

@@ -1,12 +1,21 @@
-"""Observers of a running simulation: the run recorder (tracks/events files)."""
+"""Observers of a running simulation: the run recorder (tracks/events files) and its first event."""
 
 from __future__ import annotations
 
 from ..outputs.recorder import RunRecorder
 
 
+def start_event(scenario) -> dict:
+    """The `start` event of events.jsonl: scenario, seed and the entities as they start."""
+    return {"t": 0.0, "entity": "", "kind": "start", "scenario": scenario.name, "seed": scenario.seed,
+            "entities": [{"id": e.id, "class": e.cls, "x": e.x, "y": e.y, "heading": e.heading,
+                          "speed": e.speed, "behavior": e.behavior} for e in scenario.entities]}
+
+
 class RecorderObserver:
     """Writes events as they happen and a track row per entity every `track_interval` seconds."""
+
+    part = "recorder"  # its name in a live run's faults
 
     def __init__(self, recorder: RunRecorder, track_interval: float):
         self.rec = recorder

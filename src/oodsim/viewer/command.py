@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from ..errors import UserError
@@ -36,6 +37,8 @@ def register(sub) -> None:
                    help="with SCENARIO: extra CLIPS rule file loaded after the built-in rules (repeatable)")
     p.add_argument("--no-builtin-rules", action="store_true",
                    help="with SCENARIO: start from the fact templates alone (plus --rules files)")
+    p.add_argument("--out", type=Path, default=None, help="with SCENARIO: run folder for tracks.csv, events.jsonl, "
+                   "summary.json, tracks.png and faults.log (default: a new folder under runs/)")
     p.add_argument("--chart", default=None, help="with --dis alone: draw this chart (built-in name or .geojson) "
                    "and use its geodetic origin (default: the open-water origin, no chart)")
     from ..sim.command import add_dis_arguments
@@ -62,8 +65,8 @@ def build_source(args):
         raise UserError(f"--port: {args.port} is outside 0-65535")
     if args.duration is not None:
         _positive("--duration", args.duration)
-    if (args.rules or args.no_builtin_rules) and (args.replay is not None or args.scenario is None):
-        raise UserError("--rules and --no-builtin-rules need a live SCENARIO (not --replay or --dis alone)")
+    if (args.rules or args.no_builtin_rules or args.out) and (args.replay is not None or args.scenario is None):
+        raise UserError("--rules, --no-builtin-rules and --out need a live SCENARIO (not --replay or --dis alone)")
     if args.replay is not None:
         if args.dis:
             raise UserError("--replay and --dis: choose one")
@@ -86,8 +89,9 @@ def build_source(args):
                          rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules)
     sim = Simulation(scenario, options)  # a broken rule file is a UserError here, before anything listens
     dis = dis_observer(args, scenario)
+    out = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     return LiveSource(sim, rate=args.rate, duration=scenario.duration, frame_hz=args.frame_hz,
-                      extra_observers=[dis] if dis is not None else [])
+                      extra_observers=[dis] if dis is not None else [], run_dir=out)
 
 
 def _dis_listener(args):
@@ -127,7 +131,8 @@ def serve(args) -> int:
         print(f"oodsim: warning: listening on {args.host}: anyone who can reach it can give orders",
               file=sys.stderr)
     source.start()
-    print(f"oodsim serve: {source.describe()} on {server.url} (Ctrl-C stops)", file=sys.stderr, flush=True)
+    where = f"; run folder {source.run_dir}" if getattr(source, "run_dir", None) is not None else ""
+    print(f"oodsim serve: {source.describe()} on {server.url}{where} (Ctrl-C stops)", file=sys.stderr, flush=True)
     try:
         server.run()
     except KeyboardInterrupt:  # Ctrl-C is how a serve session ends: not an error

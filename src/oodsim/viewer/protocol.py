@@ -27,6 +27,7 @@ SCHEMA = {
     "rate": {"rate": "rate"},  # simulated seconds per wall second
     "seek": {"t": "time"},  # replay only: jump to time t (the slider)
     "inspect": {"entity": "id"},  # live only: the entity's current CLIPS facts and the agenda (read only)
+    "restart": {},  # live only, once the run has stopped (core error) or finished: the scenario afresh
 }
 REQUIRED = {"rate": ("rate",), "seek": ("t",), "inspect": ("entity",)}
 

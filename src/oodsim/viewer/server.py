@@ -46,6 +46,17 @@ def _same_origin(ws: WebSocket) -> bool:
     return parts.netloc != "" and parts.netloc.lower() == ws.headers.get("host", "").lower()
 
 
+# how a websocket reports a browser that has gone (closed, killed, reset): not a fault
+GONE = (WebSocketDisconnect, ConnectionError, RuntimeError)
+
+
+async def _close(ws: WebSocket) -> None:
+    try:
+        await ws.close(code=1011)
+    except Exception:  # already closed or half-gone: nothing more to do for it
+        pass
+
+
 def create_app(source: Source, allowed_hosts=None) -> Starlette:
     """The Starlette app serving `source` (which the caller starts and stops)."""
     hub = source.hub
@@ -67,17 +78,23 @@ def create_app(source: Source, allowed_hosts=None) -> Starlette:
         return Response(status_code=204)
 
     async def sender(ws: WebSocket, client) -> None:
-        while True:
-            await client.wake.wait()
-            client.wake.clear()
-            msg = hub.take(client)
-            if msg is not None:
-                await ws.send_text(json.dumps(msg, separators=(",", ":")))
+        try:
+            while True:
+                await client.wake.wait()
+                client.wake.clear()
+                msg = hub.take(client)
+                if msg is not None:
+                    await ws.send_text(json.dumps(msg, separators=(",", ":")))
+        except GONE:  # the browser went away mid-frame: the receiving side unregisters it
+            pass
+        except Exception as exc:  # a fault of this client's connection: logged, the others go on
+            source.faults.record("websocket client", exc, source.sim_time)
+            await _close(ws)
 
     async def reply(ws: WebSocket, msg: dict) -> None:
         try:
             await ws.send_text(json.dumps(msg, separators=(",", ":")))
-        except (WebSocketDisconnect, RuntimeError):
+        except GONE:
             pass
 
     async def ws_endpoint(ws: WebSocket):
@@ -107,8 +124,11 @@ def create_app(source: Source, allowed_hosts=None) -> Starlette:
                     await reply(ws, {"type": "error", "cmd": cmd["cmd"], "error": str(exc)})
                 except asyncio.TimeoutError:
                     await reply(ws, {"type": "error", "cmd": cmd["cmd"], "error": "the simulation did not answer in time"})
-        except WebSocketDisconnect:
+        except GONE:
             pass
+        except Exception as exc:  # a fault of this client's connection: logged, the others go on
+            source.faults.record("websocket client", exc, source.sim_time)
+            await _close(ws)
         finally:
             task.cancel()
             hub.unregister(client)  # the simulation goes on without this browser

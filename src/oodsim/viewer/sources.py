@@ -2,7 +2,8 @@
 
 A Source owns its thread and its state; browsers talk to it only through `submit(cmd)` (a validated
 command, answered through a Future) and read it only through the Hub.  The thread paces itself
-against the wall clock and never blocks on a client.
+against the wall clock and never blocks on a client.  A fault of a part (an observer, a frame, a
+command) is logged in `faults` and shown; only an error in the core step stops the picture.
 """
 
 from __future__ import annotations
@@ -12,15 +13,14 @@ import concurrent.futures
 import csv
 import math
 import queue
-import sys
 import threading
 import time
-import traceback
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import UserError
+from ..errors import CommandRefused, UserError
+from ..sim.faults import FaultLog
 from . import frames
 from .hub import Hub
 
@@ -40,7 +40,8 @@ class Source(abc.ABC):
         self.rate = float(rate)
         self.paused = False
         self.frame_hz = float(frame_hz)
-        self.error: str | None = None
+        self.error: str | None = None  # why the picture stopped (an error in the core step)
+        self.faults = FaultLog(on_fault=self._fault_event)
         self.achieved_rate = 0.0
         self._inbox: queue.Queue = queue.Queue()
         self._stop = threading.Event()
@@ -62,6 +63,16 @@ class Source(abc.ABC):
 
     def close(self) -> None:
         """Release sockets and files (after the thread has stopped)."""
+
+    def _fault_event(self, entry: dict) -> None:
+        """A new fault, in the event feed of every browser."""
+        t = entry["t"] if entry["t"] is not None else round(self.sim_time, 3)
+        self.hub.event({"t": t, "entity": entry["part"], "kind": "fault", "error": entry["error"], "off": entry["off"]})
+
+    def stop_run(self, exc: Exception) -> None:
+        """An error in the core step: the picture stops here, saying why."""
+        self.faults.record("simulation step", exc, self.sim_time, off=True)
+        self.error = f"{exc.__class__.__name__}: {exc}"
 
     @property
     def running(self) -> bool:
@@ -87,8 +98,8 @@ class Source(abc.ABC):
                 fut.set_result(self.apply(cmd))
             except UserError as exc:
                 fut.set_exception(exc)
-            except Exception as exc:  # a bug must not kill the loop; the browser hears about it
-                traceback.print_exc(file=sys.stderr)
+            except Exception as exc:  # a bug must not kill the loop: a fault, and the browser hears about it
+                self.faults.record(f"command {cmd['cmd']}", exc, self.sim_time)
                 fut.set_exception(UserError(f"{cmd['cmd']}: internal error ({exc.__class__.__name__})"))
 
     def apply(self, cmd: dict) -> dict:
@@ -120,9 +131,8 @@ class Source(abc.ABC):
             if not self.paused and self.error is None:
                 try:
                     self.advance(wall_dt * self.rate, now + STEP_BUDGET_S)
-                except Exception as exc:
-                    traceback.print_exc(file=sys.stderr)
-                    self.error = f"{exc.__class__.__name__}: {exc}"
+                except Exception as exc:  # the observers are guarded: this is the core step's own
+                    self.stop_run(exc)
             now = time.perf_counter()
             if now - window_t >= 1.0:
                 self.achieved_rate = (self.sim_time - window_sim) / (now - window_t)
@@ -133,16 +143,16 @@ class Source(abc.ABC):
                     self._last_trails = now
                 try:
                     self.hub.publish(self.frame(trails=want_trails))
-                except Exception as exc:
-                    traceback.print_exc(file=sys.stderr)
-                    self.error = f"{exc.__class__.__name__}: {exc}"
+                except Exception as exc:  # a frame that cannot be built is skipped; stepping goes on
+                    self.faults.record("frame builder", exc, self.sim_time)
                 next_frame = max(next_frame + period, now)
             self._stop.wait(max(0.0, min(next_frame - time.perf_counter(), period / 2)))
 
     def _frame_head(self) -> dict:
         return {"type": "frame", "mode": self.mode, "t": round(self.sim_time, 2), "rate": self.rate,
                 "achieved_rate": round(self.achieved_rate, 2), "paused": self.paused,
-                "finished": self.finished, "error": self.error, "clients": self.hub.clients}
+                "finished": self.finished, "error": self.error, "faults": self.faults.entries(),
+                "clients": self.hub.clients}
 
     # -- for subclasses -------------------------------------------------------------------------
     sim_time = 0.0
@@ -164,6 +174,8 @@ class Source(abc.ABC):
 class _ViewerObserver:
     """Simulation observer: events go to the hub (and the status words), nothing else."""
 
+    part = "viewer feed"  # its name in the run's faults
+
     def __init__(self, hub: Hub, status: frames.EventStatus):
         self.hub, self.status = hub, status
 
@@ -175,27 +187,50 @@ class _ViewerObserver:
         pass
 
 
+def clock(t: float) -> str:
+    """hh:mm:ss of a sim time, as the page's clock shows it."""
+    t = max(0, int(t))
+    return f"{t // 3600:02d}:{t // 60 % 60:02d}:{t % 60:02d}"
+
+
 class LiveSource(Source):
-    """A Simulation stepped in real time x rate; browser commands go through `Simulation.command`."""
+    """A Simulation stepped in real time x rate; browser commands go through `Simulation.command`.
+
+    Its observers (the viewer's feed, `extra_observers` such as DIS, the recorder of `run_dir`) are
+    guarded: a fault switches that part off and the run goes on.  An error in the core step stops it;
+    `restart` then starts the scenario afresh (its outputs in RUN_DIR-restartN).
+    """
 
     mode = "live"
-    controls = ("pause", "rate", "land", "hover", "launch", "fire", "inspect")
+    controls = ("pause", "rate", "land", "hover", "launch", "fire", "inspect", "restart")
 
     def __init__(self, sim, hub: Hub | None = None, rate: float = 1.0, duration: float | None = None,
-                 frame_hz: float = FRAME_HZ, extra_observers=()):
+                 frame_hz: float = FRAME_HZ, extra_observers=(), run_dir: Path | None = None):
         super().__init__(hub, rate, frame_hz)
-        self.sim = sim
         self.duration = float(duration if duration is not None else sim.scenario.duration)
+        self.base_dir = Path(run_dir) if run_dir is not None else None
+        self.restarts = 0
+        self._begin(sim, self.base_dir, list(extra_observers))
+
+    def _begin(self, sim, run_dir: Path | None, observers: list) -> None:
+        """Show `sim`: fresh status words, trails and fault log; its observers guarded, its run recorded."""
+        from ..sim.recording import Recording
+
+        self.sim = sim
         self.status = frames.EventStatus()
         self.trails = frames.Trails()
         self._owed = 0.0
-        self._extra = list(extra_observers)
         self._inspector = None  # made on the first inspect
-        sim.observers.append(_ViewerObserver(self.hub, self.status))
-        sim.observers.extend(self._extra)
+        self.error = None
+        self.faults = FaultLog(run_dir, on_fault=self._fault_event)
+        self.recording = Recording(sim, self.faults, run_dir, [_ViewerObserver(self.hub, self.status), *observers])
 
     def describe(self) -> str:
         return f"scenario {self.sim.scenario.name}"
+
+    @property
+    def run_dir(self) -> Path | None:
+        return self.recording.run_dir
 
     @property
     def sim_time(self) -> float:
@@ -221,6 +256,12 @@ class LiveSource(Source):
                 self._owed = 0.0
                 break
 
+    def stop_run(self, exc: Exception) -> None:
+        super().stop_run(exc)
+        self.error = (f"the simulation stopped at {clock(self.sim.t)}: {exc.__class__.__name__}: {exc}"
+                      " (restart the scenario to go on)")
+        self.recording.finish(complete=False, error=self.error)
+
     def frame(self, trails: bool = False) -> dict:
         rows = frames.sim_entities(self.sim, self.status)
         self.trails.update(self.sim.t, rows)
@@ -233,43 +274,70 @@ class LiveSource(Source):
     def _rows(self) -> list[dict]:
         return frames.sim_entities(self.sim, self.status)
 
-    def _first(self, cls: str, what: str, order: str) -> str:
+    def _first(self, cls: str, what: str) -> str:
         for r in self._rows():
             if r["cls"] == cls and not r.get("remote"):
                 return r["id"]
-        raise UserError(f"{order}: no {what} ({cls}) in scenario {self.sim.scenario.name}")
+        raise UserError(f"no {what} ({cls}) in scenario {self.sim.scenario.name}")
 
     def nearest_hostile(self, shooter: str) -> str:
         rows = self._rows()
         me = next((r for r in rows if r["id"] == shooter), None)
         if me is None:
-            raise UserError(f"fire: unknown entity {shooter!r}")
+            raise UserError(f"unknown entity {shooter!r}")
         hostile = [r for r in rows if r["side"] == "hostile" and r["status"] != "destroyed" and r["cls"] != "SAM"]
         if not hostile:
-            raise UserError(f"fire: no hostile contact for {shooter} to fire at")
+            raise UserError(f"no hostile contact for {shooter} to fire at")
         return min(hostile, key=lambda r: math.hypot(r["x"] - me["x"], r["y"] - me["y"]))["id"]
 
     def apply(self, cmd: dict) -> dict:
         name = cmd["cmd"]
-        if name in ("pause", "rate"):
-            return super().apply(cmd)
-        if name in ("land", "hover", "launch"):
-            helo = cmd.get("entity") or self._first("HELO", "helicopter", name)
-            on = cmd.get("on")
-            if name == "land" and on is None:
-                on = self._first("CV", "carrier", name)
-            elif name == "hover" and on is None:
-                on = self._first("CG", "cruiser", name)
-            rec = self.sim.command(helo, name, on=on)
-        elif name == "fire":
-            shooter = cmd.get("entity") or self._first("CG", "cruiser", name)
-            target = cmd.get("target") or self.nearest_hostile(shooter)
-            rec = self.sim.command(shooter, "fire", target=target)
-        elif name == "inspect":
+        if name in ("land", "hover", "launch", "fire"):
+            return self.order(cmd)
+        if name == "inspect":
             return self.inspect(cmd["entity"])
-        else:
-            return super().apply(cmd)
+        if name == "restart":
+            return self.restart()
+        return super().apply(cmd)
+
+    def order(self, cmd: dict) -> dict:
+        """A helicopter order or fire as `Simulation.command`; one that cannot be carried out is refused
+        (a `refused` event, counted) and raises CommandRefused."""
+        name = cmd["cmd"]
+        try:
+            if name == "fire":
+                entity = cmd.get("entity") or self._first("CG", "cruiser")
+                rec = self.sim.command(entity, "fire", target=cmd.get("target") or self.nearest_hostile(entity))
+            else:
+                entity = cmd.get("entity") or self._first("HELO", "helicopter")
+                on = cmd.get("on")
+                if on is None and name != "launch":
+                    on = self._first(*(("CV", "carrier") if name == "land" else ("CG", "cruiser")))
+                rec = self.sim.command(entity, name, on=on)
+        except CommandRefused:
+            raise
+        except UserError as exc:  # no such entity to default to: refused all the same
+            raise self.sim.refuse(cmd.get("entity"), name, cmd.get("on") or cmd.get("target"), str(exc)) from None
         return {"command": {k: v for k, v in rec.items() if v is not None}}
+
+    def restart(self) -> dict:
+        """The scenario afresh (after the core step failed or the run finished); a new run folder."""
+        from ..sim.simulation import Simulation
+
+        if self.error is None and not self.finished:
+            raise UserError("restart: the run is still going (restart is offered once it has stopped)")
+        self.recording.finish(complete=self.error is None, error=self.error)
+        observers = [o for o in self.recording.live_observers() if not isinstance(o, _ViewerObserver)]
+        old = self.sim
+        sim = Simulation(old.scenario, old.opt)
+        self.restarts += 1
+        base = self.base_dir
+        run_dir = base.with_name(f"{base.name}-restart{self.restarts}") if base is not None else None
+        self.hub.reset_events([])
+        self._begin(sim, run_dir, observers)
+        self.paused = False
+        self.hub.publish(self.frame(trails=True))
+        return {"restarts": self.restarts, "out": str(run_dir) if run_dir is not None else None}
 
     def inspect(self, ident: str) -> dict:
         """The entity's current facts and the engine's agenda (in this thread, between steps)."""
@@ -282,9 +350,8 @@ class LiveSource(Source):
         return self._inspector.inspect(ident)
 
     def close(self) -> None:
-        for obs in self._extra:
-            if callable(getattr(obs, "close", None)):
-                obs.close(self.sim)
+        self.recording.close_observers()
+        self.recording.finish(complete=self.finished and self.error is None, error=self.error)
 
 
 # ------------------------------------------------------------------------------------------ replay

@@ -50,6 +50,7 @@ function ackText(msg) {
     return `${c.entity}: ${c.order}${c.on ? " " + c.on : ""} ordered`;
   }
   if ("paused" in msg) return msg.paused ? "paused" : "running";
+  if ("restarts" in msg) return `scenario restarted${msg.out ? " (run folder " + msg.out + ")" : ""}`;
   if ("rate" in msg) return `rate ${msg.rate}×`;
   return `${msg.cmd} done`;
 }
@@ -94,6 +95,7 @@ function onFrame(f) {
   $("#clock").textContent = fmtTime(f.t);
   $("#rate-info").textContent = f.error ? `error: ${f.error}` : f.finished ? "finished" :
     (f.paused ? "paused" : `${f.achieved_rate ?? f.rate}× real time`);
+  renderBanner(f);
   $("#btn-pause").setAttribute("aria-pressed", String(!!f.paused));
   for (const b of document.querySelectorAll("button.rate"))
     b.classList.toggle("active", Math.abs(Number(b.dataset.rate) - f.rate) < 1e-6);
@@ -103,6 +105,21 @@ function onFrame(f) {
   renderDecisions();
   if (state.show3d && state.view3d) state.view3d.update(f, state.trails, state.selected);
   else draw();
+}
+
+// ------------------------------------------------------------------ faults: what broke, and what goes on
+function renderBanner(f) {
+  const el = $("#banner"), faults = f.faults || [];
+  const lines = faults.map((x) => `${x.part}: ${x.error} (${x.t === null ? "" : "at " + fmtTime(x.t) + ", "}` +
+    `${x.off ? "switched off" : x.count + "×"})`);
+  let text = "", kind = "";
+  if (f.error) { text = [`The simulation has stopped. ${f.error}`, ...lines].join("\n"); kind = "stopped"; }
+  else if (lines.length) { text = ["A part of the run failed; the simulation goes on.", ...lines].join("\n"); kind = "faults"; }
+  el.hidden = !kind;
+  el.className = kind;
+  if ($("#banner-text").textContent !== text) $("#banner-text").textContent = text;
+  const canRestart = !!(state.world && (state.world.controls || []).includes("restart"));
+  $("#btn-restart").hidden = !(f.error && canRestart);
 }
 
 // ------------------------------------------------------------------ panels
@@ -150,6 +167,8 @@ function eventText(e) {
     case "land": case "hover": return `${e.on ? "on " + e.on : ""}`;
     case "takeoff": return `${e.from ? "from " + e.from : ""}`;
     case "collision": return `with ${e.other}`;
+    case "refused": return `${e.order || ""}${e.on ? " → " + e.on : ""}: ${e.reason || e.why || ""}`;
+    case "fault": return `${e.error || ""}${e.off ? " (switched off; the simulation goes on)" : ""}`;
     case "start": return `scenario ${e.scenario} (seed ${e.seed})`;
     default: {
       const extra = e.target || e.on || e.other || "";
@@ -487,7 +506,7 @@ $("#entities tbody").addEventListener("click", (ev) => {
 });
 $("#btn-pause").addEventListener("click", () => send({ cmd: "pause", paused: !(state.frame && state.frame.paused) }));
 for (const b of document.querySelectorAll("button.rate")) b.addEventListener("click", () => send({ cmd: "rate", rate: Number(b.dataset.rate) }));
-for (const id of ["#btn-land", "#btn-hover", "#btn-launch", "#btn-fire"]) {
+for (const id of ["#btn-land", "#btn-hover", "#btn-launch", "#btn-fire", "#btn-restart"]) {
   const b = $(id);
   b.addEventListener("click", () => send({ cmd: b.dataset.cmd }));
 }
