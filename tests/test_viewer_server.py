@@ -337,7 +337,8 @@ def test_serve_passes_rules_to_the_live_simulation_as_run_does(tmp_path):
 
     mine = tmp_path / "mine.clp"
     mine.write_text('(defrule viewer-user-rule "test" (ship (id ?i)) => )\n')
-    args = build_parser().parse_args(["serve", "lake", "--rules", str(mine), "--no-builtin-rules", "--port", "0"])
+    args = build_parser().parse_args(["serve", "lake", "--rules", str(mine), "--no-builtin-rules", "--port", "0",
+                                        "--out", str(tmp_path / "run1")])
     src = build_source(args)
     try:
         rules = dict(src.sim.engine.rules())
@@ -346,7 +347,7 @@ def test_serve_passes_rules_to_the_live_simulation_as_run_does(tmp_path):
         assert src.sim.opt.rule_files == (str(mine),) and src.sim.opt.builtin_rules is False
     finally:
         src.close()
-    args = build_parser().parse_args(["serve", "lake", "--rules", str(mine)])
+    args = build_parser().parse_args(["serve", "lake", "--rules", str(mine), "--out", str(tmp_path / "run2")])
     src = build_source(args)
     try:
         assert "viewer-user-rule" in dict(src.sim.engine.rules()) and "colreg-avoid-steer" in dict(src.sim.engine.rules())
@@ -373,7 +374,7 @@ def test_core_never_imports_the_viewer():
     assert offenders == []
 
 
-def test_oodsim_serve_console_script_serves_and_stops_on_ctrl_c():
+def test_oodsim_serve_console_script_serves_and_stops_on_ctrl_c(tmp_path):
     """The installed `oodsim serve lake` listens on loopback, answers /api/world, exits 0 on SIGINT."""
     import shutil
     import signal
@@ -383,7 +384,7 @@ def test_oodsim_serve_console_script_serves_and_stops_on_ctrl_c():
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     exe = shutil.which("oodsim", path=str(Path(sys.executable).parent)) or "oodsim"
-    p = subprocess.Popen([exe, "serve", "lake", "--port", str(port), "--rate", "8"],
+    p = subprocess.Popen([exe, "serve", "lake", "--port", str(port), "--rate", "8", "--out", str(tmp_path / "run")],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline, world = time.monotonic() + 30, None

@@ -36,6 +36,8 @@ def parse(text) -> dict:
     """Validate one websocket message; returns the command dict or raises UserError saying what is wrong."""
     if isinstance(text, (bytes, bytearray)):
         raise UserError("binary messages are not accepted; send a JSON object as text")
+    if not isinstance(text, str):
+        raise UserError("expected a JSON object as text")
     if len(text.encode("utf-8", "replace")) > MAX_MESSAGE_BYTES:
         raise UserError(f"message longer than {MAX_MESSAGE_BYTES} bytes")
     try:

@@ -114,7 +114,8 @@ def create_app(source: Source, allowed_hosts=None) -> Starlette:
                 raw = text if text is not None else msg.get("bytes")
                 try:
                     cmd = protocol.parse(raw)
-                except UserError as exc:
+                except UserError as exc:  # malformed: counted, answered, dropped
+                    source.rejected += 1
                     await reply(ws, {"type": "error", "error": str(exc)})
                     continue
                 try:

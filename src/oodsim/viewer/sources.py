@@ -42,6 +42,7 @@ class Source(abc.ABC):
         self.frame_hz = float(frame_hz)
         self.error: str | None = None  # why the picture stopped (an error in the core step)
         self.faults = FaultLog(on_fault=self._fault_event)
+        self.rejected = 0  # malformed browser messages answered with an error and dropped
         self.achieved_rate = 0.0
         self._inbox: queue.Queue = queue.Queue()
         self._stop = threading.Event()
@@ -152,7 +153,7 @@ class Source(abc.ABC):
         return {"type": "frame", "mode": self.mode, "t": round(self.sim_time, 2), "rate": self.rate,
                 "achieved_rate": round(self.achieved_rate, 2), "paused": self.paused,
                 "finished": self.finished, "error": self.error, "faults": self.faults.entries(),
-                "clients": self.hub.clients}
+                "rejected": self.rejected, "clients": self.hub.clients}
 
     # -- for subclasses -------------------------------------------------------------------------
     sim_time = 0.0
