@@ -131,6 +131,8 @@ class Publisher:
             self._sock.sendto(data, self.destination)
             self.stats["bytes"] += len(data)
         except OSError:
+            if self._sock.fileno() == -1:  # closed under us: the run must hear of it, not go mute
+                raise
             self.stats["send_errors"] += 1
 
     def _send(self, pdu, our_id: str | None = None) -> None:

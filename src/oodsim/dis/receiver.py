@@ -194,6 +194,8 @@ class Receiver:
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:
+                if self._sock.fileno() == -1:  # closed under us: the run must hear of it, not go deaf
+                    raise
                 break
             feed(data, t)
             n += 1
