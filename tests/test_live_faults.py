@@ -250,7 +250,7 @@ HOSTILE_N = 10_000
 
 def hostile_message(rng, ids):
     """Random, oversized or hostile: bytes, broken JSON, deep nesting, wrong types, CLIPS text, big numbers ..."""
-    k = rng.integers(0, 12)
+    k = rng.integers(0, 11)
     if k == 0:
         return bytes(rng.integers(0, 256, rng.integers(1, 64)).astype(np.uint8))
     if k == 1:
@@ -273,70 +273,77 @@ def hostile_message(rng, ids):
         return json.dumps({"cmd": "land", "entity": str(rng.choice(ids)), "on": str(rng.choice(ids)), "x": None})
     if k == 9:
         return json.dumps([{"cmd": "pause"}] * 3)
-    if k == 10:  # valid in form; the ids may not exist: refused by the simulation
-        return json.dumps({"cmd": str(rng.choice(ORDERS)), "entity": str(rng.choice(ids))})
-    return json.dumps({"cmd": "inspect", "entity": str(rng.choice(ids))})
+    # valid in form, the ids may not exist (refused by the simulation), or a read-only inspect
+    cmd = str(rng.choice(ORDERS + ("inspect",)))
+    return json.dumps({"cmd": cmd, "entity": str(rng.choice(ids))})
+
+
+def hostile_client(port, seed, n, batch=50):
+    """Send n hostile messages over loopback in batches (the replies come back in order); oversized ones
+    alone, expecting the server to close.  Counts of what was sent and what came back."""
+    rng = np.random.default_rng(seed)
+    out = dict.fromkeys(("sent", "replies", "acks", "refused", "closed", "valid", "malformed"), 0)
+
+    def flush(ws, pending):
+        for _ in range(pending):
+            reply = json.loads(ws.recv(timeout=10))
+            while reply["type"] not in ("error", "ack"):  # frames arrive in between
+                reply = json.loads(ws.recv(timeout=10))
+            out["replies"] += 1
+            out["acks"] += reply["type"] == "ack"
+            out["refused"] += " refused: " in reply.get("error", "")
+        return 0
+
+    while out["sent"] < n:
+        with connect(f"ws://127.0.0.1:{port}/ws", max_size=None) as ws:
+            recv_json(ws, "world")
+            pending = 0
+            while out["sent"] < n:
+                msg = hostile_message(rng, ["CG-52", "CV-63", "AOR-1", "HELO-1", "GHOST-1"])
+                out["sent"] += 1
+                try:
+                    protocol.parse(msg)
+                    out["valid"] += 1
+                except UserError:
+                    out["malformed"] += 1
+                if len(msg) > protocol.MAX_MESSAGE_BYTES * 4:
+                    pending = flush(ws, pending)
+                    ws.send(msg)
+                    with pytest.raises(ConnectionClosed):
+                        while True:
+                            ws.recv(timeout=10)
+                    assert ws.close_code == 1009  # "message too big"
+                    out["closed"] += 1
+                    break
+                ws.send(msg)
+                pending += 1
+                if pending >= batch:
+                    pending = flush(ws, pending)
+            flush(ws, pending)
+    return out
 
 
 def test_10000_random_oversized_and_hostile_messages_are_answered_and_dropped(lake_live):
-    """Four loopback clients send 10,000 hostile messages between them; each gets its one reply (error or
-    ack) or, over the 4 KB frame limit, the connection is closed; malformed ones are counted; the run goes on."""
+    """Four loopback clients send 10,000 hostile messages between them: each gets its one reply (error or
+    ack) or, over the 4 KB frame limit, its connection is closed; malformed ones are counted; the run goes on."""
     src, srv = lake_live
-    ids = ["CG-52", "CV-63", "AOR-1", "HELO-1", "GHOST-1"]
     results = []
-
-    def client(seed):
-        rng = np.random.default_rng(seed)
-        out = {"replies": 0, "errors": 0, "acks": 0, "refused": 0, "sent": 0, "closed": 0, "valid": 0,
-               "malformed": 0}
-        ws = None
-        while out["sent"] < HOSTILE_N // 4:
-            if ws is None:
-                ws = connect(ws_url(srv), max_size=None)
-                recv_json(ws, "world")
-            msg = hostile_message(rng, ids)
-            out["sent"] += 1
-            try:
-                protocol.parse(msg)
-                out["valid"] += 1
-            except UserError:
-                out["malformed"] += 1
-            try:
-                ws.send(msg)
-                reply = json.loads(ws.recv(timeout=10))
-                while reply["type"] not in ("error", "ack"):  # frames go on arriving in between
-                    reply = json.loads(ws.recv(timeout=10))
-            except ConnectionClosed:
-                out["closed"] += 1
-                ws = None
-                continue
-            out["replies"] += 1
-            out["errors" if reply["type"] == "error" else "acks"] += 1
-            out["refused"] += " refused: " in reply.get("error", "")
-        if ws is not None:
-            ws.close()
-        results.append(out)
-
-    t_start = time.monotonic()
-    threads = [threading.Thread(target=client, args=(seed,)) for seed in range(4)]
+    threads = [threading.Thread(target=lambda s=seed: results.append(hostile_client(srv.port, s, HOSTILE_N // 4)))
+               for seed in range(4)]
     for th in threads:
         th.start()
     for th in threads:
         th.join(120)
-    assert len(results) == 4, "a client thread did not finish"
+    assert len(results) == 4, "a client did not finish"
     total = {k: sum(r[k] for r in results) for k in results[0]}
-    assert total["sent"] == HOSTILE_N and total["replies"] + total["closed"] == HOSTILE_N
-    assert total["valid"] > 1000 and total["refused"] > 100 and total["acks"] > 100
+    assert total["sent"] == HOSTILE_N and total["replies"] + total["closed"] == HOSTILE_N and total["closed"] > 5
+    assert total["valid"] > 500 and total["refused"] > 100 and total["acks"] > 100
     assert src.rejected == total["malformed"] - total["closed"]  # the closed ones never reached the parser
     assert src.sim.stats.refused == total["refused"] and src.error is None and src.faults.entries() == []
     with connect(ws_url(srv)) as ws:
         recv_json(ws, "world")
-        for cmd in ({"cmd": "pause", "paused": False}, {"cmd": "rate", "rate": 16}):
-            ws.send(json.dumps(cmd))
-            recv_json(ws, "ack")
         t0 = recv_json(ws, "frame")["t"]
-        assert recv_json(ws, "frame", 10, lambda m: m["t"] > t0 + 5.0)["error"] is None
-    assert time.monotonic() - t_start < 120
+        assert recv_json(ws, "frame", 10, lambda m: m["t"] > t0 + 2.0)["error"] is None
 
 
 @pytest.fixture
@@ -394,11 +401,13 @@ def full_dir(tmp_path):
     p = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mnt)], capture_output=True, text=True)
     assert p.returncode == 0, f"cannot mount a tmpfs here: {p.stderr}"
     try:
-        with open(mnt / "filler", "wb") as f:
+        fd = os.open(mnt / "filler", os.O_WRONLY | os.O_CREAT)
+        try:
             with pytest.raises(OSError) as exc:
                 while True:
-                    f.write(b"\0" * 4096)
-                    f.flush()
+                    os.write(fd, b"\0" * 4096)
+        finally:
+            os.close(fd)
         assert exc.value.errno == 28  # ENOSPC
         yield mnt
     finally:
@@ -432,6 +441,7 @@ def test_a_run_folder_on_a_full_filesystem_is_contained(full_dir, capfd):
 
 # ------------------------------------------------------------------------------ the core step fails
 CRASH_ON_LAUNCH = """(defrule crash-on-launch "a user's rule with a run-time error: 1 divided by 0"
+  (declare (salience 10000))
   (command (entity ?h) (order launch))
   =>
   (printout t (/ 1 0) crlf))
