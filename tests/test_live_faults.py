@@ -190,7 +190,9 @@ def test_every_builtin_scenario_takes_1000_random_viewer_commands(name, tmp_path
     sim.step()  # one more decision cycle: the last commands reach the rules
     rec.close()
     assert done + refused == n_orders > 100
-    assert len(log.kind("command")) == done
+    scripted = sum(c.t <= sim.t for c in sc.commands)  # the scenario's own (box) fell due too
+    at_once = [e for e in log.kind("refused") if "why" not in e]  # refused before reaching the rules
+    assert len(log.kind("command")) + len(at_once) == n_orders + scripted and len(log.kind("command")) >= done
     assert not sim._pending and not [f for f in sim.engine.env.facts() if f.template.name == "command"]
     assert len(log.kind("refused")) == sim.stats.refused == sim.summary()["refused_commands"] >= refused
     rows = {}

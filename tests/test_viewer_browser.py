@@ -34,8 +34,8 @@ def browser():
 class Viewer:
     """A live source + server + page; `errors` collects uncaught page errors and console errors."""
 
-    def __init__(self, browser, scenario, rate):
-        self.src = LiveSource(Simulation(scenario), rate=rate).start()
+    def __init__(self, browser, scenario, rate, options=None):
+        self.src = LiveSource(Simulation(scenario, options), rate=rate).start()
         self.srv = ViewerServer(self.src, "127.0.0.1", 0).start()
         self.page = browser.new_page(viewport={"width": 1400, "height": 850})
         self.errors = []
@@ -204,6 +204,50 @@ def test_malformed_command_from_the_page_is_refused(lake):
     t0 = lake.sim_time()
     lake.wait_time_past(t0 + 0.5)
     assert lake.src.error is None and lake.errors == []
+
+
+def test_a_refused_order_is_in_the_event_feed_and_time_goes_on(lake):
+    """The lake has no helicopter: "Land on carrier" is a `refused` event in the feed, with its reason."""
+    page = lake.page
+    expect(lake.row("CG-52")).to_be_visible(timeout=10_000)
+    page.get_by_role("button", name="Land on carrier", exact=True).click()
+    item = page.locator("#events li[data-kind='refused']").first
+    expect(item).to_contain_text("land: no helicopter (HELO) in scenario lake", timeout=10_000)
+    lake.wait_time_past(lake.sim_time() + 0.5)
+    assert lake.src.sim.stats.refused == 1 and lake.src.error is None and lake.errors == []
+    expect(page.locator("#banner")).to_be_hidden()
+
+
+def test_a_stopped_run_says_so_plainly_and_restarts_from_the_page(browser, tmp_path):
+    """A user rule with a run-time error stops the core step: the banner says so with a Restart button,
+    which starts the scenario afresh (the clock runs again from 0)."""
+    from oodsim.sim.simulation import SimOptions
+    from test_live_faults import CRASH_ON_LAUNCH
+
+    rules = tmp_path / "crash.clp"
+    rules.write_text(CRASH_ON_LAUNCH)
+    v = Viewer(browser, box_without_script(tmp_path), 16.0, SimOptions(rule_files=(str(rules),)))
+    try:
+        page = v.page
+        expect(v.row("HELO-1")).to_be_visible(timeout=10_000)
+        v.wait_time_past(3.0, timeout=10)
+        expect(page.locator("#btn-restart")).to_be_hidden()
+        page.get_by_role("button", name="Launch", exact=True).click()
+        banner = page.locator("#banner.stopped")
+        expect(banner).to_contain_text("The simulation has stopped. the simulation stopped at 00:00:", timeout=10_000)
+        expect(banner).to_contain_text("divide by zero")
+        stopped_at = v.sim_time()
+        page.wait_for_timeout(600)
+        assert v.sim_time() == stopped_at  # it does not pretend to go on
+        page.get_by_role("button", name="Restart scenario", exact=True).click()
+        expect(page.locator("#banner")).to_be_hidden(timeout=10_000)
+        expect(page.locator("#message.ok")).to_contain_text("scenario restarted")
+        expect(page.locator("#events li[data-kind='command']")).to_have_count(0)  # the feed of the new run
+        v.wait_time_past(1.0, timeout=10)
+        assert v.src.error is None and v.src.restarts == 1 and v.src.sim.t > 1.0
+        assert v.errors == []
+    finally:
+        v.close()
 
 
 # ------------------------------------------------------------------------------------------- box
