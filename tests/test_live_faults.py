@@ -375,7 +375,7 @@ def test_the_dis_socket_closed_under_a_running_exercise_is_contained(tmp_path):
     sim = Simulation(sc)
     src, srv = serve(sim, rate=8.0, run_dir=tmp_path / "run", extra_observers=[DisObserver(link)])
     try:
-        wait_for(lambda: sim.t > 2.0 and link.publisher.stats.get("entity_state", 1), 20, "DIS traffic")
+        wait_for(lambda: sim.t > 2.0 and link.publisher.stats["entity_state"] > 0, 20, "DIS traffic")
         link.receiver.close()  # under the running exercise
         fault = wait_for(lambda: [f for f in src.faults.entries() if f["part"] == "DIS link"], 20, "the fault")[0]
         assert fault["off"] and "OSError" in fault["error"] and "Bad file descriptor" in fault["error"]
