@@ -22,12 +22,8 @@ DEFAULT_PARAMS: dict[str, float] = {
     "meet_sector": 10.0,  # deg: half-width of the head-on sector
     "stern_sector": 112.5,  # deg rel: 112.5..247.5 = stern sector (22.5 deg abaft the beam)
     "alter": 30.0,  # deg: smallest alteration (Rule 8; the seed's 30)
-    "alter_step": 15.0,  # deg: further alteration when the first does not clear
-    "alter_max": 120.0,  # deg: largest alteration from the base course
-    "stand_on_alter": 60.0,  # deg: the stand-on vessel's turn when she acts alone
     "not_acting_turn": 10.0,  # deg: a give-way vessel that turned less than this ...
     "not_acting_speed": 2.0,  # kt: ... and changed speed less than this is not keeping clear
-    "slow_factor": 0.5,  # fraction of base speed at close quarters
     "turn_settle": 5.0,  # deg: within this of the ordered heading = turn finished
     "colav_replan": 5.0,  # s: the avoidance plans (colav-plan, ood/colav.py) are made again this often
     # s: crash-stop head reach / her speed (yd/s), by class (head-reach, collision.clp), from
@@ -47,7 +43,6 @@ DEFAULT_PARAMS: dict[str, float] = {
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
     "shore_fit_factor": 1.2,  # a turn fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0 (her path)
     "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
-    "shore_blocked_factor": 0.75,  # x gnct: shore ahead nearer while the avoiding course is blocked: shore outranks COLREG
     "shore_swing_min_rate": 0.25,  # deg/s: a ship swinging this fast is judged on her circle (swing-fits)
     "shore_turn_ending": 15.0,  # deg: a shore turn with less to go may be reversed to the side that fits
     "shore_away_min_rel": 5.0,  # deg: a near shore point further off the bow picks the open side (away)

@@ -6,7 +6,7 @@ drift past the deadbands every few seconds, and each rewrite costs CLIPS 15-19 u
 contact writes, 85 % were of such contacts (docs/benchmarks.md, seventh session).
 
 Every built-in rule that reads a contact either joins it with a fact about the same pair (`risk`,
-`encounter`, `course-blocked`, `resume`, `slow-risk`), or is gated by the contact's own numbers
+`encounter`, `resume`, `slow-risk`), or is gated by the contact's own numbers
 (`colreg-contact-risk-flag` and its clear: range < act-range, CPA < cpa-risk, 0 < TCPA < tcpa-act) or
 by her ship's (`transit-goal-slow-risk-flag`: inside goal-slow-range of her goal).  The shore and zone
 rules scan all of a ship's contacts (`contacts-cpa-min`), but only for ships with shore or zone
@@ -32,7 +32,7 @@ from numba import njit
 
 from .facts import ALL_ROWS, CONTACT, SHIP, Frame
 
-PAIR_TEMPLATES = ("risk", "encounter", "course-blocked", "resume", "slow-risk")
+PAIR_TEMPLATES = ("risk", "encounter", "resume", "slow-risk")
 # A risk fact exists exactly while the contact as written meets the flag's limits (the flag asserts it,
 # colreg-contact-risk-clear retracts it), so that test is made on the written numbers instead of
 # reading the risk facts back; the others are read back (PairReader).

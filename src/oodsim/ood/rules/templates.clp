@@ -42,12 +42,8 @@
   ?*meet-sector* = 10.0       ; deg: half-width of the head-on sector (bearing and target angle)
   ?*stern-sector* = 112.5     ; deg rel: 112.5-247.5 is the stern sector (22.5 abaft the beam)
   ?*alter* = 30.0             ; deg: smallest alteration (Rule 8, readily apparent; the seed's 30)
-  ?*alter-step* = 15.0        ; deg: further alteration when the first does not clear
-  ?*alter-max* = 120.0        ; deg: largest alteration from the base course
-  ?*stand-on-alter* = 60.0    ; deg to starboard when the stand-on vessel acts alone
   ?*not-acting-turn* = 10.0   ; deg: give-way vessel that changed course less than this ...
   ?*not-acting-speed* = 2.0   ; kt: ... and speed less than this is not keeping clear
-  ?*slow-factor* = 0.5        ; fraction of base speed at close quarters
   ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
   ?*colav-replan* = 5.0       ; s: the avoidance plans are made again this often (colav-clock)
   ?*head-reach-time-cv* = 169.0 ; s: crash-stop head reach / speed (yd/s) of a CV (oodsim trial stop, 12 kt)
@@ -64,8 +60,6 @@
   ?*shore-fit-factor* = 1.2   ; her turning path fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0
   ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
                               ; turning circle fits: stop (take way off, Rule 8 e)
-  ?*shore-blocked-factor* = 0.75 ; shore ahead nearer than this * gnct while her avoiding course is
-                              ; blocked by the shore (course-blocked): the shore turn outranks COLREG
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
                               ; side of an open-side turn when both circles fit or neither (away)
   ?*shore-swing-min-rate* = 0.25 ; deg/s: a ship swinging at least this fast is in her turn (swing-fits)
@@ -203,11 +197,6 @@
   (slot own (type SYMBOL))
   (slot heading (type FLOAT)))                ; deg true
 
-(deftemplate course-blocked "An encounter's avoiding course points at shore inside get-no-closer-than (logical)."
-  (slot own (type SYMBOL))
-  (slot other (type SYMBOL))
-  (slot course (type FLOAT)))                 ; deg true: the blocked avoiding course
-
 (deftemplate proposal "Where a zone rule would turn when the shore is near (logical)."
   (slot own (type SYMBOL))
   (slot heading (type FLOAT))                 ; deg true
@@ -300,14 +289,6 @@
 (deffunction gnct "Get-no-closer-than distance (yd) for a ship of tactical diameter ?td."
   (?td)
   (max ?*gnct-min* (* ?*gnct-factor* ?td)))
-
-(deffunction starboard-course "?target if it is a starboard alteration of
-  alter..alter-max from ?base, else the nearest of those limits (deg true)."
-  (?base ?target)
-  (bind ?d (norm360 (- ?target ?base)))
-  (if (or (< ?d ?*alter*) (> ?d 270.0)) then (bind ?d ?*alter*))
-  (if (> ?d ?*alter-max*) then (bind ?d ?*alter-max*))
-  (norm360 (+ ?base ?d)))
 
 (deffunction open-turn-on "Signed turn (deg) to side ?side (+1 starboard, -1 port): the smallest of
   30/60/90 whose ray is clear beyond ?need, else 90."
@@ -471,23 +452,6 @@
   else the nearest 30/60/90-degree ray."
   (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)
   (if (< (abs ?tu) 15.0) then ?ahead else (ray-toward ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90)))
-
-;; Beyond the seed: the rays reach the beam only.  An avoiding course more than 90 degrees off
-;; her heading is judged by the beam ray on its side (ray-at), by whether her turn to that side fits
-;; (turn-fits: she sweeps the 30/60/90-degree rays on the way), and, when the nearest shore inside
-;; the limit lies abaft the beam (nearer than the nearest point forward of the beam), as leading
-;; into it: the course points where no ray looks.  A carrier turned 144 degrees to starboard for
-;; COLREG across a shore 1,500 yd on her starboard bow (lake seed 82), another 176 degrees back
-;; toward the shore she had turned from (seed 3).
-(deffunction course-into-shore "TRUE if an avoiding turn ?tu (deg signed, from her heading) leads into
-  shoal water closer than ?lim: the ray toward it (ray-at) is inside ?lim; for turns over 90 degrees
-  also when that turn does not fit (turn-fits), or the nearest shore ?near is inside ?lim and abaft
-  the beam (nearer than the nearest point forward of the beam, ?fwd)."
-  (?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?near ?fwd ?td ?lim)
-  (or (< (ray-at ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) ?lim)
-      (and (> (abs ?tu) 90.0)
-           (or (not (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))
-               (and (< ?near ?lim) (< ?near ?fwd))))))
 
 (deffunction fmt-yd "Yards as an integer with thousands separators: 3,200."
   (?yd)
