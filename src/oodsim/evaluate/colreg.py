@@ -52,6 +52,28 @@ def speed_change(order: dict) -> float:
         return 0.0
 
 
+STARBOARD_FIRST = ("head-on", "crossing-starboard")  # a first course change must be to starboard
+
+
+def first_course_change(orders, ship: str):
+    """The ship's first order (by time) that alters the ordered course by >= MIN_TURN_DEG, else None."""
+    mine = sorted((o for o in orders if o.get("entity") == ship and o.get("kind", "order") == "order"),
+                  key=lambda o: float(o["t"]))
+    return next((o for o in mine if abs(course_change(o)) >= MIN_TURN_DEG), None)
+
+
+def first_action_check(situations, direction: str | None) -> tuple[str, bool | None]:
+    """Is a first course change in `direction` ('starboard', 'port', None = none) COLREG-correct for
+    targets in these situations (at the start)?  Starboard if any is head-on or crossing from
+    starboard (Rules 14, 15/16), else not to port if any crosses from port (Rule 17 c); else no check."""
+    sits = set(situations)
+    if sits & set(STARBOARD_FIRST):
+        return "starboard", direction == "starboard"
+    if "crossing-port" in sits:
+        return "not port", direction != "port"
+    return "-", None
+
+
 def is_avoiding(order: dict) -> bool:
     """An order from the COLREG rules that avoids (not a resume after the encounter)."""
     rules = [str(r) for r in order.get("rules") or []]

@@ -1,4 +1,5 @@
-"""`oodsim eval SCENARIO --runs R --hours H` (Monte Carlo) and `oodsim eval imazu` (the 22-case table)."""
+"""`oodsim eval SCENARIO --runs R --hours H` (Monte Carlo), `oodsim eval imazu` (the 22-case table) and
+`oodsim eval FAMILY` (the stress families of evaluate/families: lake-N, abreast, imazu-random, noncoop)."""
 
 from __future__ import annotations
 
@@ -20,21 +21,27 @@ IMAZU_CAP_HOURS = 2.0  # simulated hours at most per Imazu case (each stops once
 
 
 def register(sub) -> None:
+    from .families import describe
+
     p = sub.add_parser(
         "eval", help="Monte Carlo safety evaluation with COLREG scoring, or the Imazu table",
         description="Run a scenario many times with seeds N, N+1, ... over several processes; each run "
         "goes to DIR/run-NNN/ as `oodsim run` writes it. Writes DIR/report.md with plots and prints one "
         "JSON object as the last line of stdout. `oodsim eval imazu` runs the 22 imazu-NN cases instead "
-        "and writes the case table and DIR/imazu_grid.png.",
+        "and writes the case table and DIR/imazu_grid.png. FAMILY runs seeded stress scenarios (each run's "
+        "scenario in DIR/run-NNN/scenario.toml, the worst runs in DIR/worst_cases.png): " + describe() + ".",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("scenario", help="built-in name (lake, lake-parallel, imazu-05, ...), a .toml path, or 'imazu'")
+    p.add_argument("scenario", help="built-in name (lake, lake-parallel, imazu-05, ...), a .toml path, 'imazu', "
+                   "or a family: lake-N, abreast, imazu-random, noncoop")
     p.add_argument("--runs", type=int, default=6, help="number of runs (seeds N .. N+R-1)")
     p.add_argument("--hours", type=float, default=None,
-                   help=f"simulated hours per run (default 1; for imazu the cap per case, {IMAZU_CAP_HOURS:g})")
+                   help=f"simulated hours per run (default 1, abreast 0.5; for imazu, imazu-random and noncoop the "
+                   f"cap per case, {IMAZU_CAP_HOURS:g}: they stop at own ship's goal)")
     p.add_argument("--seed", type=int, default=1, help="seed of the first run")
     p.add_argument("--out", type=Path, default=None, help="output folder (default: a new folder under runs/)")
     p.add_argument("--processes", type=int, default=2, help="worker processes")
-    p.add_argument("--cases", default=None, help=f"imazu only: case numbers, e.g. 1,2,5-7 (default 1-{N_CASES})")
+    p.add_argument("--cases", default=None, help=f"imazu, imazu-random: case numbers, e.g. 1,2,5-7 (default 1-{N_CASES}; "
+                   "imazu-random's run i takes the i-th in turn); noncoop: kinds, e.g. hold-crossing,port-turn-head-on")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -46,8 +53,8 @@ def _check(args) -> None:
         raise UserError(f"--hours: {args.hours:g} is not allowed; expected a number > 0")
     if args.processes < 1:
         raise UserError(f"--processes: {args.processes} is not allowed; expected a whole number >= 1")
-    if args.cases is not None and args.scenario != "imazu":
-        raise UserError("--cases: only with `oodsim eval imazu`")
+    if args.cases is not None and args.scenario not in ("imazu", "imazu-random", "noncoop"):
+        raise UserError("--cases: only with `oodsim eval imazu`, `imazu-random` or `noncoop`")
 
 
 def _command_line() -> str:
@@ -63,8 +70,17 @@ def _prepare_out(out: Path | None, name: str) -> Path:
 
 
 def run(args) -> int:
+    from .families import family
+
     _check(args)
-    return imazu(args) if args.scenario == "imazu" else monte_carlo(args)
+    if args.scenario == "imazu":
+        return imazu(args)
+    fam = family(args.scenario)
+    if fam is not None:
+        from .families.run import run_family
+
+        return run_family(fam.with_variants(args.cases), args, _command_line())
+    return monte_carlo(args)
 
 
 def monte_carlo(args) -> int:
@@ -77,10 +93,19 @@ def monte_carlo(args) -> int:
     start = time.perf_counter()
     results, failed = _split(run_jobs(jobs, args.processes, desc=f"eval {first.name}", quiet=args.quiet))
     wall = time.perf_counter() - start
+    totals = mc_totals(first.name, results, failed, hours, wall, args.processes, out)
+    write_mc_report(out, results, totals, _command_line())
+    (out / "eval.json").write_text(json.dumps({"totals": totals, "runs": results}, indent=1) + "\n", encoding="utf-8")
+    print(json.dumps(totals))
+    return 1 if failed else 0
+
+
+def mc_totals(name: str, results, failed, hours: float, wall: float, processes: int, out: Path) -> dict:
+    """The Monte Carlo JSON line's fields over finished runs (docs/eval.md)."""
     seps = [r["summary"]["min_separation_yd"] for r in results if r["summary"]["min_separation_yd"] is not None]
     encounters = [e for r in results for e in r["encounters"]]
-    totals = {
-        "scenario": first.name, "runs": len(results), "seeds": [r["seed"] for r in results], "hours": hours,
+    return {
+        "scenario": name, "runs": len(results), "seeds": [r["seed"] for r in results], "hours": hours,
         "sim_seconds": round(sum(r["summary"]["sim_seconds"] for r in results), 1),
         "ship_hours": round(sum(r["surface_ships"] * r["summary"]["sim_seconds"] for r in results) / 3600.0, 3),
         "collisions": sum(r["summary"]["collisions"] for r in results),
@@ -92,13 +117,9 @@ def monte_carlo(args) -> int:
         "colreg": tally(encounters),
         "incident_runs": sorted({r["label"] for r in results if r["incidents"] or r["near_misses"]}),
         "orders": sum(r["summary"]["orders"] for r in results),
-        "failed_runs": failed, "wall_seconds": round(wall, 1), "processes": args.processes,
+        "failed_runs": failed, "wall_seconds": round(wall, 1), "processes": processes,
         "out": str(out), "report": str(out / "report.md"),
     }
-    write_mc_report(out, results, totals, _command_line())
-    (out / "eval.json").write_text(json.dumps({"totals": totals, "runs": results}, indent=1) + "\n", encoding="utf-8")
-    print(json.dumps(totals))
-    return 1 if failed else 0
 
 
 def _split(results):

@@ -9,13 +9,11 @@ import numpy as np
 from ..errors import UserError
 from ..ood.params import DEFAULT_PARAMS
 from ..outputs.style import plt
-from ..units import bearing_to, relative_bearing
-from .colreg import MIN_TURN_DEG, course_change
-from .tracks import classify, read_tracks
+from .colreg import course_change, first_action_check, first_course_change
+from .tracks import distances_from, read_tracks, view
 
 N_CASES = 22
 MIN_DISTANCE_YD = 1000.0
-STARBOARD_FIRST = ("head-on", "crossing-starboard")
 
 
 def parse_cases(text: str | None) -> list[int]:
@@ -42,16 +40,8 @@ def parse_cases(text: str | None) -> list[int]:
 def initial_situations(scenario) -> tuple[str, list[dict]]:
     """Own ship id and each target's situation at the start, from relative bearing and target angle."""
     own = next(e for e in scenario.entities if e.behavior == "ood")
-    rows = []
-    for e in scenario.entities:
-        if e is own:
-            continue
-        brg = float(bearing_to(e.x - own.x, e.y - own.y))
-        rb = float(relative_bearing(brg, own.heading))
-        ta = float(relative_bearing(brg + 180.0, e.heading))
-        rows.append({"id": e.id, "situation": classify(rb, ta, DEFAULT_PARAMS["meet_sector"],
-                                                       DEFAULT_PARAMS["stern_sector"]),
-                     "rel_bearing": round(rb, 1), "target_angle": round(ta, 1)})
+    rows = [{"id": e.id, **view(vars(own), vars(e), DEFAULT_PARAMS["meet_sector"], DEFAULT_PARAMS["stern_sector"])}
+            for e in scenario.entities if e is not own]
     return own.id, rows
 
 
@@ -59,21 +49,11 @@ def case_row(case: int, scenario, result: dict) -> dict:
     """One table row from a finished run's analysis."""
     own, targets = initial_situations(scenario)
     tr = read_tracks(result["dir"])
-    dists = {t["id"]: np.hypot(tr.x[t["id"]] - tr.x[own], tr.y[t["id"]] - tr.y[own]) for t in targets}
+    dists = distances_from(tr, own, [t["id"] for t in targets])
     nearest = min(dists, key=lambda k: dists[k].min())
-    first = None
-    for ev in sorted((e for e in _orders(result["dir"]) if e.get("entity") == own), key=lambda e: e["t"]):
-        if abs(course_change(ev)) >= MIN_TURN_DEG:
-            first = ev
-            break
-    sits = {t["situation"] for t in targets}
+    first = first_course_change(_orders(result["dir"]), own)
     direction = None if first is None else ("starboard" if course_change(first) > 0 else "port")
-    if sits & set(STARBOARD_FIRST):
-        check, ok = "starboard", direction == "starboard"
-    elif "crossing-port" in sits:
-        check, ok = "not port", direction != "port"
-    else:
-        check, ok = "-", None
+    check, ok = first_action_check([t["situation"] for t in targets], direction)
     goal = result["goals"].get(own, {})
     s = result["summary"]
     row = {"case": case, "scenario": scenario.name, "own": own, "targets": targets,
@@ -97,8 +77,26 @@ def _orders(run_dir):
     return [e for e in read_events(run_dir) if e.get("kind") == "order"]
 
 
-def plot_grid(rows: list[dict], path: Path) -> Path:
-    """Small multiples: every case's tracks, start marks, goal and the closest approach."""
+IMAZU_GRID_TITLE = ("Imazu cases: own ship (blue), targets (orange), closest approach (red), first course change (▲), "
+                    "goal (★)")
+
+
+def _imazu_title(row: dict) -> str:
+    return f"{row['case']:02d} {'pass' if row['pass'] else 'FAIL'}  min {row['min_distance_yd']:,.0f} yd"
+
+
+def _own_limits(ax, x, y, pad: float = 3000.0, half: float = 5000.0) -> None:
+    """Axes around own ship's track: its extent, at least 2 x `half` wide, plus `pad` (targets run on)."""
+    cx = 0.5 * (x.min() + x.max())
+    ax.set_xlim(min(x.min(), cx - half) - pad, max(x.max(), cx + half) + pad)
+    ax.set_ylim(y.min() - pad, y.max() + pad)
+
+
+def plot_grid(rows: list[dict], path: Path, title=_imazu_title, suptitle: str = IMAZU_GRID_TITLE, chart=None) -> Path:
+    """Small multiples: every row's tracks, start marks, goal, the closest approach (`own`-`nearest` at
+    `t_min_distance`) and the first course change; on `chart` (the whole lake) when given."""
+    from ..outputs.plot_run import draw_chart
+
     n = len(rows)
     cols = min(6, n)
     nrows = int(np.ceil(n / cols))
@@ -108,27 +106,30 @@ def plot_grid(rows: list[dict], path: Path) -> Path:
     for ax, row in zip(axes.flat, rows):
         tr = read_tracks(row["dir"])
         own = row["own"]
+        if chart is not None:
+            draw_chart(ax, chart)
         for ident in tr.ids:
             colour = "tab:blue" if ident == own else "tab:orange"
             ax.plot(tr.x[ident], tr.y[ident], color=colour, lw=1.0 if ident == own else 0.8)
             ax.plot(tr.x[ident][0], tr.y[ident][0], "o", color=colour, ms=3)
-        k = tr.index_at(row["t_min_distance"])
-        ax.plot([tr.x[own][k], tr.x[row["nearest"]][k]], [tr.y[own][k], tr.y[row["nearest"]][k]], "r-", lw=1.2)
-        if row["t_first_change"] is not None:
+        if row.get("nearest") is not None:
+            k = tr.index_at(row["t_min_distance"])
+            ax.plot([tr.x[own][k], tr.x[row["nearest"]][k]], [tr.y[own][k], tr.y[row["nearest"]][k]], "r-", lw=1.2)
+        if row.get("t_first_change") is not None:
             j = tr.index_at(row["t_first_change"])
             ax.plot(tr.x[own][j], tr.y[own][j], "k^", ms=4)
         if row.get("goal"):
             ax.plot(*row["goal"], "*", color="tab:green", ms=7)
-        pad = 3000.0  # the own ship's neighbourhood; targets run on beyond it
-        ax.set_xlim(min(tr.x[own].min(), -5000.0) - pad, max(tr.x[own].max(), 5000.0) + pad)
-        ax.set_ylim(tr.y[own].min() - pad, tr.y[own].max() + pad)
-        mark = "pass" if row["pass"] else "FAIL"
-        ax.set_title(f"{row['case']:02d} {mark}  min {row['min_distance_yd']:,.0f} yd", fontsize=8,
-                     color="black" if row["pass"] else "red")
+        if chart is None:
+            _own_limits(ax, tr.x[own], tr.y[own])
+        else:
+            xmin, ymin, xmax, ymax = chart.bounds
+            ax.set_xlim(xmin - 300, xmax + 300)
+            ax.set_ylim(ymin - 300, ymax + 300)
+        ax.set_title(title(row), fontsize=8, color="black" if row["pass"] else "red")
         ax.set_aspect("equal", adjustable="box")
         ax.tick_params(labelsize=6)
-    fig.suptitle("Imazu cases: own ship (blue), targets (orange), closest approach (red), first course change (▲), goal (★)",
-                 fontsize=9)
+    fig.suptitle(suptitle, fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

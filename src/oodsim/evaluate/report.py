@@ -138,8 +138,9 @@ def failed_section(totals: dict) -> list[str]:
             *(f"| {f['label']} | {f['seed']} | {f['error']} |" for f in failed), ""]
 
 
-def write_mc_report(out: Path, results, totals: dict, command: str) -> Path:
-    """report.md for `oodsim eval SCENARIO`."""
+def write_mc_report(out: Path, results, totals: dict, command: str, sections: list[str] = ()) -> Path:
+    """report.md for `oodsim eval SCENARIO`; `sections` (Markdown lines, e.g. a family's table) follow
+    the totals."""
     out = Path(out)
     plots = plot_separation(results, out)
     lines = [f"# oodsim eval: {totals['scenario']}", "", f"`{command}`", "", f"Run {machine()}.", "",
@@ -147,7 +148,7 @@ def write_mc_report(out: Path, results, totals: dict, command: str) -> Path:
              "| min separation, yd | encounters | wall s |", "|---|---|---|---|---|---|---|---|---|",
              f"| {totals['runs']} | {totals['hours']:g} | {totals['ship_hours']:.2f} | {totals['collisions']} | "
              f"{totals['groundings']} | {totals['near_misses']} | {_fmt(totals['min_separation_yd'])} | "
-             f"{totals['encounters']} | {totals['wall_seconds']:.0f} |", ""]
+             f"{totals['encounters']} | {totals['wall_seconds']:.0f} |", "", *sections]
     lines += failed_section(totals) + incidents_section(results, out)
     lines += ["## Separation", "", f"![closest approach]({plots[0]})", "", f"![minimum separation]({plots[1]})", ""]
     lines += colreg_section(results, out)

@@ -104,6 +104,11 @@ def pair_geometry(tr: Tracks, a: str, b: str) -> PairGeometry:
                         relative_bearing(brg, tr.heading[a]), relative_bearing(brg + 180.0, tr.heading[b]))
 
 
+def distances_from(tr: Tracks, own: str, others) -> dict:
+    """Centre-to-centre range (yd) from `own` to each of `others` at every sample."""
+    return {o: np.hypot(tr.x[o] - tr.x[own], tr.y[o] - tr.y[own]) for o in others}
+
+
 def episodes(mask, max_gap: int = 0) -> list[tuple[int, int]]:
     """Contiguous runs of True as (first, last) sample indices; runs separated by <= max_gap False merge."""
     idx = np.flatnonzero(np.asarray(mask, dtype=bool))
@@ -157,3 +162,12 @@ def classify(rel_ab: float, rel_ba: float, meet_sector: float = 10.0, stern: flo
     if a_astern_of_b and b_astern_of_a:
         return "none"
     return "crossing-starboard" if np.mod(rel_ab, 360.0) < 180.0 else "crossing-port"
+
+
+def view(own: dict, other: dict, meet_sector: float = 10.0, stern: float = 112.5) -> dict:
+    """What `own` sees of `other` (dicts with x, y, heading): relative bearing, target angle, situation."""
+    brg = float(bearing_to(other["x"] - own["x"], other["y"] - own["y"]))
+    rb = float(relative_bearing(brg, own["heading"]))
+    ta = float(relative_bearing(brg + 180.0, other["heading"]))
+    return {"rel_bearing": round(rb, 2), "target_angle": round(ta, 2),
+            "situation": classify(rb, ta, meet_sector, stern)}

@@ -28,6 +28,7 @@ from ..sensing.neighbours import NeighbourList
 from .air_ops import AirOps
 from .cycle import FusedCycle
 from .fleet import Fleet
+from .scripted import PortTurns
 from .situation import OODInputs
 
 SENSOR_RANGE_YD = 12000.0  # contacts reported to the OOD: the rules act inside 12,000 yd (act-range)
@@ -73,6 +74,7 @@ class Simulation:
         self.steps_per_decision = int(round(ratio))
         self.dt = 1.0 / self.opt.physics_hz
         self.fleet = Fleet.from_specs([e for e in scenario.entities if e.cls in SURFACE_CLASSES])
+        self.port_turns = PortTurns(self.fleet, [e for e in scenario.entities if e.cls in SURFACE_CLASSES])
         air_specs = [e for e in scenario.entities if e.cls not in SURFACE_CLASSES]
         params = dict(self.opt.params or {})
         if scenario.guidance == "pn":
@@ -344,6 +346,8 @@ class Simulation:
         if self.k % self.steps_per_decision == 0:
             self.decide()
             self.check_incidents()
+            if self.port_turns:
+                self.port_turns.apply(self)
         physics_step(self.fleet.state, self.fleet.params, self.dt)
         if len(self.air):
             self.air.step(self, self.dt)  # after the ships: a helo riding a deck needs its end-of-step pose

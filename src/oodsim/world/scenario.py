@@ -27,7 +27,8 @@ AVOIDANCE = ("table", "colreg")  # box world collision avoidance: the seed's cru
 # command order -> (classes that take it, classes its `on`/`target` may name)
 COMMAND_ORDERS = {"land": (("HELO",), SURFACE_CLASSES), "hover": (("HELO",), SURFACE_CLASSES),
                   "launch": (("HELO",), ()), "fire": (("CG",), ("AIR",))}
-BEHAVIORS = ("ood", "fixed")
+BEHAVIORS = ("ood", "fixed", "port-turn")  # port-turn: fixed, then one turn to port (sim/scripted.py)
+TURN_FIELDS = ("turn_at", "turn_range", "turn_deg")  # the port-turn behaviour's trigger and angle
 # Open-water scenarios share one geodetic origin so two DIS processes put their ships in the same sea
 # (Monterey Bay approaches, 36.6 N 122.2 W).
 OPEN_WATER_ORIGIN = (36.6, -122.2, 0.0)
@@ -49,6 +50,9 @@ class EntitySpec:
     behavior: str = "ood"
     goal: tuple | None = None
     target: str | None = None  # AIR: the ship it homes on (None = fixed course)
+    turn_at: float | None = None  # port-turn: s of simulation time at which she turns ...
+    turn_range: float | None = None  # ... or yd: when the nearest other ship is this close (first wins)
+    turn_deg: float | None = None  # port-turn: degrees to port from her heading at that moment
 
 
 @dataclass
@@ -153,7 +157,8 @@ class _Fields:
                             f"(allowed: {', '.join(sorted(allowed))})")
 
 
-ENTITY_FIELDS = ("id", "class", "x", "y", "z", "heading", "speed", "behavior", "goal", "random", "target")
+ENTITY_FIELDS = ("id", "class", "x", "y", "z", "heading", "speed", "behavior", "goal", "random", "target",
+                 *TURN_FIELDS)
 COMMAND_FIELDS = ("t", "entity", "order", "on", "target")
 SCENARIO_FIELDS = ("name", "world", "chart", "duration", "seed", "area", "rules", "description", "guidance",
                    "avoidance")
@@ -253,14 +258,33 @@ def _entity(src, i, table, chart, rng) -> EntitySpec:
     target = table.get("target")
     if target is not None and (cls != "AIR" or not isinstance(target, str)):
         f.fail("target", "a ship id, on AIR entities only")
+    behavior = f.string("behavior", default="ood", choices=BEHAVIORS)
+    if air and behavior == "port-turn":
+        f.fail("behavior", "ood or fixed for air entities")
     spec = EntitySpec(id=ident, cls=cls, x=x, y=y, z=z, heading=heading % 360.0,
-                      speed=speed, behavior=f.string("behavior", default="ood", choices=BEHAVIORS),
-                      goal=f.point("goal"), target=target)
+                      speed=speed, behavior=behavior, goal=f.point("goal"), target=target, **_turn(f, behavior))
     if chart is not None and not random and not air:
         if not bool(chart.is_water(np.array([x]), np.array([y]))[0]):
             raise UserError(f"{src}: {label}: field 'x'/'y': ({x:.0f}, {y:.0f}) yd is on land in chart "
                             f"'{chart.name}' (expected a position in the water)")
     return spec
+
+
+def _turn(f: _Fields, behavior: str) -> dict:
+    """turn_at / turn_range / turn_deg: required (a trigger and an angle in (0, 180]) for port-turn only."""
+    given = [k for k in TURN_FIELDS if k in f.table]
+    if behavior != "port-turn":
+        if given:
+            f.fail(given[0], "no value unless behavior = \"port-turn\"")
+        return {}
+    if "turn_at" not in f.table and "turn_range" not in f.table:
+        f.fail("turn_at", "a time in s (or turn_range in yd) for behavior = \"port-turn\"")
+    deg = f.number("turn_deg", lo=0.0, hi=180.0)
+    if deg <= 0.0:
+        f.fail("turn_deg", "degrees to port in (0, 180]")
+    at = f.number("turn_at", lo=0.0) if "turn_at" in f.table else None
+    rng = f.number("turn_range", lo=0.0) if "turn_range" in f.table else None
+    return {"turn_at": at, "turn_range": rng, "turn_deg": deg}
 
 
 def _place_random(src, doc, entities, chart, rng):
