@@ -3,6 +3,7 @@
 import json
 import subprocess
 
+import numpy as np
 import pytest
 
 
@@ -58,6 +59,9 @@ def test_eval_imazu_two_cases_table_rows(oodsim_cmd, tmp_path):
     (["lake", "--hours", "-1"], "--hours"),
     (["no-such-scenario", "--runs", "1"], "no-such-scenario"),
     (["imazu", "--cases", "23"], "--cases"),
+    (["lake-9", "--runs", "1"], "lake-9"),
+    (["noncoop", "--cases", "ram"], "--cases"),
+    (["abreast", "--cases", "1"], "--cases"),
 ])
 def test_eval_bad_input_is_one_line_and_exit_2(oodsim_cmd, tmp_path, args, needle):
     p = run_eval(oodsim_cmd, *args, "--out", str(tmp_path / "x"), timeout=60)
@@ -65,3 +69,47 @@ def test_eval_bad_input_is_one_line_and_exit_2(oodsim_cmd, tmp_path, args, needl
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr
     assert not (tmp_path / "x").exists()
+
+
+def last_json(p):
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def test_eval_noncoop_family_scores_own_ship_against_the_target_from_the_tracks(oodsim_cmd, tmp_path):
+    import csv
+
+    out = tmp_path / "nc"
+    res = last_json(run_eval(oodsim_cmd, "noncoop", "--runs", "2", "--cases", "port-turn-head-on,hold-crossing",
+                             "--hours", "0.5", "--seed", "5", "--out", str(out), "--quiet"))
+    assert res["family"] == "noncoop" and res["seeds"] == [5, 6] and res["runs"] == 2
+    assert [c["variant"] for c in res["cases"]] == ["port-turn-head-on", "hold-crossing"]
+    for case, run in zip(res["cases"], ("run-001", "run-002")):
+        text = (out / run / "scenario.toml").read_text()
+        assert "seed = " + str(case["seed"]) in text
+        xy = {}
+        with open(out / run / "tracks.csv", newline="") as f:
+            for row in csv.DictReader(f):
+                xy.setdefault(row["id"], []).append((float(row["x"]), float(row["y"])))
+        own, tgt = np.array(xy["OWN"]), np.array(xy["TGT"])
+        assert case["min_distance_yd"] == pytest.approx(np.hypot(*(own - tgt).T).min(), abs=0.2)
+        assert case["pass"] == (case["min_distance_yd"] >= 500 and case["collisions"] == 0)
+    turned = res["cases"][0]["targets"][0]
+    assert 'behavior = "port-turn"' in (out / "run-001" / "scenario.toml").read_text()
+    assert turned["t_turn"] == pytest.approx(turned["turn_at"], abs=0.11)
+    assert res["cases"][1]["targets"][0]["t_turn"] is None
+    assert res["passed"] + len(res["failed_seeds"]) == 2 and set(res["by_variant"]) == {"port-turn-head-on", "hold-crossing"}
+    assert (out / "worst_cases.png").is_file() and "## Family `noncoop`" in (out / "report.md").read_text()
+
+
+def test_eval_abreast_family_is_a_lake_monte_carlo_with_family_fields(oodsim_cmd, tmp_path):
+    out = tmp_path / "ab"
+    res = last_json(run_eval(oodsim_cmd, "abreast", "--runs", "2", "--hours", "0.05", "--out", str(out), "--quiet"))
+    assert res["family"] == "abreast" and res["ship_hours"] == pytest.approx(2 * 2 * 0.05, rel=1e-3)
+    for key in ("collisions", "groundings", "near_misses", "colreg", "incident_runs", "min_separation_yd"):
+        assert key in res
+    for case in res["cases"]:
+        assert 200 <= case["spacing_yd"] <= 600 and case["pass"] == (case["collisions"] == case["groundings"] == 0)
+        assert case["min_separation_yd"] <= case["spacing_yd"] + 1.0  # they start that close
+    assert res["collision_runs"] == [c["seed"] for c in res["cases"] if c["collisions"]]
+    assert (out / "worst_cases.png").is_file()

@@ -44,8 +44,8 @@ def place_case(plan: dict, own_speed: float, speeds, times, rotation: float, off
     out = []
     for t, v, tc in zip(plan["targets"], speeds, times):
         ent, meet = place_target(own, t["rel_course"], v, tc)
-        out.append({**ent, "id": t["id"], "cls": t["cls"], "t_cpa": tc, "meet": [round(meet[0], 1), round(meet[1], 1)],
-                    **view(own, ent)})
+        out.append({**ent, "id": t["id"], "cls": t["cls"], "behavior": "fixed", "t_cpa": tc,
+                    "meet": [round(meet[0], 1), round(meet[1], 1)], **view(own, ent)})
     return own, out
 
 
