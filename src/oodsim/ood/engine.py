@@ -22,8 +22,7 @@ import numpy as np
 
 from ..errors import UserError
 from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout,
-                    carry_rows, changed_cells, changed_cells4, contact_frame, keyed_frame, match_sorted, ship_frame,
-                    shore_frame, zone_frame)
+                    carry_rows, changed_cells, changed_cells4, keyed_frame, match_sorted, to_frames)
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 from .quiet import READ_BACK, QuietContacts, soundness
@@ -694,14 +693,7 @@ class OODEngine:
             self._tune_unread_positions()
             self._tune_quiet_contacts()
         self._set_now(float(t))
-        if not isinstance(ships, Frame):
-            ships = ship_frame(ships)
-        if contacts is not None and not isinstance(contacts, Frame):
-            contacts = contact_frame(contacts, ships)
-        if shore is not None and not isinstance(shore, Frame):
-            shore = shore_frame(shore, ships)
-        if zones is not None and not isinstance(zones, Frame):
-            zones = zone_frame(zones, ships)
+        ships, contacts, shore, zones = to_frames(ships, contacts, shore, zones)
         written = self._sync(ships, contacts, shore, zones)
         if boxes is not None or helos is not None or decks is not None or missiles is not None \
                 or threats is not None or self._air_facts:

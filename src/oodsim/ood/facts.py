@@ -329,3 +329,16 @@ def keyed_frame(layout: Layout, data: Mapping | None) -> Frame | None:
             for k in layout.sym_slots]
     sym = list(zip(*cols)) if cols else [()] * n
     return Frame(tuple(kk), lambda: kk, _finite(num), sym)
+
+
+def to_frames(ships, contacts=None, shore=None, zones=None) -> tuple:
+    """(ships, contacts, shore, zones) as frames: dicts of arrays converted, frames and None kept."""
+    if not isinstance(ships, Frame):
+        ships = ship_frame(ships)
+    if contacts is not None and not isinstance(contacts, Frame):
+        contacts = contact_frame(contacts, ships)
+    if shore is not None and not isinstance(shore, Frame):
+        shore = shore_frame(shore, ships)
+    if zones is not None and not isinstance(zones, Frame):
+        zones = zone_frame(zones, ships)
+    return ships, contacts, shore, zones

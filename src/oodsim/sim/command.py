@@ -11,7 +11,7 @@ from pathlib import Path
 from ..errors import UserError
 from ..outputs.plot_run import plot_run
 from ..outputs.recorder import RunRecorder, read_events
-from ..world.scenario import load_scenario
+from ..world.scenario import ENGINES, load_scenario
 from .observers import RecorderObserver
 from .simulation import SimOptions, Simulation
 
@@ -37,6 +37,10 @@ def register(sub) -> None:
     p.add_argument("--rules", action="append", default=[], metavar="FILE.clp",
                    help="extra CLIPS rule file loaded after the built-in rules (repeatable)")
     p.add_argument("--no-builtin-rules", action="store_true", help="start from the fact templates alone")
+    p.add_argument("--engines", choices=ENGINES, default=None,
+                   help="CLIPS environments: 'shared' (one for every OOD, the fast path) or 'per-ship' (each "
+                   "OOD-driven ship decides in her own, from her own facts and her contacts as perceived; air "
+                   "entities share one more). Default: the scenario's [scenario] engines, else shared")
     p.add_argument("--trace", action="append", default=[], metavar="RULE|all",
                    help="log each firing of this rule (or all rules) with the facts it matched into "
                    "trace.log in the run folder (repeatable)")
@@ -108,7 +112,8 @@ def run(args) -> int:
         _check_positive("--duration", args.duration)
     scenario = load_scenario(args.scenario, seed=args.seed, duration=args.duration)
     options = SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz,
-                         rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules)
+                         rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules,
+                         engines=args.engines)
     sim = Simulation(scenario, options)  # every input error surfaces before any output is written
     tracer = None
     if args.trace:  # workbench: off (and off the hot path) unless asked for

@@ -55,6 +55,7 @@ class SimOptions:
     builtin_rules: bool = True
     sensor_range_yd: float = SENSOR_RANGE_YD
     fused_cycle: bool = True  # small fleets of our own: one kernel call a cycle (sim/cycle.py)
+    engines: str | None = None  # "shared" | "per-ship" (ood/per_ship.py); None: the scenario's
     params: dict = field(default_factory=dict)
 
 
@@ -62,7 +63,7 @@ class Simulation:
     """One scenario's world: the fleet, its OODs and the clock."""
 
     def __init__(self, scenario: Scenario, options: SimOptions | None = None):
-        from ..ood.engine import OODEngine  # the one module that owns clipspy
+        from ..ood.per_ship import make_engine  # (ood/engine.py: the one module that owns clipspy)
 
         self.scenario = scenario
         self.opt = options or SimOptions()
@@ -77,10 +78,10 @@ class Simulation:
         params = dict(self.opt.params or {})
         if scenario.guidance == "pn":
             params.setdefault("missile_pn", 1.0)
-        self.engine = OODEngine(world=scenario.world,
-                                extra_rule_files=tuple(scenario.rules) + tuple(self.opt.rule_files),
-                                builtin=self.opt.builtin_rules, params=params or None,
-                                avoidance=scenario.avoidance, air=bool(air_specs))
+        self.engine = make_engine(self.opt.engines or scenario.engines, world=scenario.world,
+                                  extra_rule_files=tuple(scenario.rules) + tuple(self.opt.rule_files),
+                                  builtin=self.opt.builtin_rules, params=params or None,
+                                  avoidance=scenario.avoidance, air=bool(air_specs))
         self.inputs = OODInputs(self.fleet)
         self.air = AirOps(air_specs, self.engine.params)  # helicopters, hostile aircraft, SAMs in flight
         self.k = 0
@@ -381,6 +382,7 @@ class Simulation:
             "realtime_factor": round(self.t / st.wall_seconds, 1) if st.wall_seconds > 0 else None,
             "entities": len(self.scenario.entities),
             "decision_hz": self.opt.decision_hz,
+            "engines": self.opt.engines or self.scenario.engines,
             "physics_hz": self.opt.physics_hz,
             "decision_cycles": st.decision_cycles,
             "orders": st.orders,

@@ -1,7 +1,7 @@
 """Scenarios: TOML files (or built-in names) validated into typed, ready-to-run descriptions.
 
 Format (docs/scenarios.md, ../shared/DESIGN.md): a `[scenario]` table (name, world, chart, duration,
-seed, area for the box world, rules, guidance, avoidance) and `[[entity]]` / `[[command]]` arrays.
+seed, area for the box world, rules, guidance, avoidance, engines) and `[[entity]]` / `[[command]]` arrays.
 Entities are ships (CG, CV, AOR) and air entities (HELO, AIR); SAMs come only from `fire` commands.  Every problem becomes a
 `UserError` naming the file, the entity and the field, and what was expected.
 """
@@ -24,6 +24,7 @@ AIR_ENTITY_CLASSES = ("HELO", "AIR")  # SAMs are never initial entities: they co
 ALL_CLASSES = SURFACE_CLASSES + ("HELO", "SAM", "AIR")
 GUIDANCE = ("tail-chase", "pn")  # the missile's guidance law (box world, [scenario] guidance)
 AVOIDANCE = ("table", "colreg")  # box world collision avoidance: the seed's crude table or COLREG
+ENGINES = ("shared", "per-ship")  # one CLIPS environment for all OODs, or one per ship (ood/per_ship.py)
 # command order -> (classes that take it, classes its `on`/`target` may name)
 COMMAND_ORDERS = {"land": (("HELO",), SURFACE_CLASSES), "hover": (("HELO",), SURFACE_CLASSES),
                   "launch": (("HELO",), ()), "fire": (("CG",), ("AIR",))}
@@ -76,6 +77,7 @@ class Scenario:
     source: str = "<builtin>"
     guidance: str = "tail-chase"
     avoidance: str | None = None  # None: the world's default (box: table, others: colreg)
+    engines: str = "shared"  # [scenario] engines: "shared" | "per-ship" (--engines overrides it)
 
     @property
     def origin(self) -> tuple:
@@ -156,7 +158,7 @@ class _Fields:
 ENTITY_FIELDS = ("id", "class", "x", "y", "z", "heading", "speed", "behavior", "goal", "random", "target")
 COMMAND_FIELDS = ("t", "entity", "order", "on", "target")
 SCENARIO_FIELDS = ("name", "world", "chart", "duration", "seed", "area", "rules", "description", "guidance",
-                   "avoidance")
+                   "avoidance", "engines")
 
 
 def load_scenario(name_or_path: str, seed: int | None = None, duration: float | None = None) -> Scenario:
@@ -214,7 +216,7 @@ def load_scenario(name_or_path: str, seed: int | None = None, duration: float | 
     return Scenario(name=head.string("name", default=Path(src).stem), world=world, duration=dur,
                     seed=scen_seed, entities=entities, commands=commands, chart=chart, area=area,
                     rules=rules, source=src, guidance=head.string("guidance", default="tail-chase", choices=GUIDANCE),
-                    avoidance=avoidance)
+                    avoidance=avoidance, engines=head.string("engines", default="shared", choices=ENGINES))
 
 
 def _array(doc, key, src):
