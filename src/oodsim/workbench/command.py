@@ -22,9 +22,14 @@ def register(sub) -> None:
     c = actions.add_parser("check", help="load rule files into a fresh engine and report every problem",
                            description="Load FILE.clp ... after the templates (and the world's built-in rules, "
                            "so overrides and references resolve). Each problem is printed as "
-                           "`FILE, line N: CLIPS's message [ID]`; exit 2 on any, else `ok: N rules`.",
+                           "`FILE, line N: CLIPS's message [ID]`; exit 2 on any, else `ok: N rules`. "
+                           "A rule or deffunction that joins the facts of two own ships (independent minds: "
+                           "an OOD reads her own facts and her contacts, never another ship's encounter, "
+                           "intent or order) gets `FILE, line N: warning: ...`; warnings leave the exit code 0.",
                            formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    c.add_argument("files", nargs="+", metavar="FILE.clp")
+    c.add_argument("files", nargs="*", metavar="FILE.clp")
+    c.add_argument("--builtin", action="store_true",
+                   help="also print the independent-minds warnings of the world's built-in rule files")
     _engine_arguments(c)
     c.set_defaults(func=check)
 
@@ -68,9 +73,20 @@ def _engine(args, files=()):
     return OODEngine(world=args.world, extra_rule_files=files, builtin=not args.no_builtin_rules, air=args.air)
 
 
+def _mind_warnings(args) -> list:
+    """Independent-minds warnings of the user files (and with --builtin of the built-in files)."""
+    from ..ood.engine import RULES_DIR, TEMPLATE_FILE, world_rule_files
+    from .minds import check_minds_files
+
+    names = [TEMPLATE_FILE] + ([] if args.no_builtin_rules else list(world_rule_files(args.world, air=args.air)))
+    return check_minds_files(args.files, [RULES_DIR / n for n in names], args.builtin)
+
+
 def check(args) -> int:
     from ..ood.engine import check_rule_files
 
+    if not args.files and not args.builtin:
+        raise UserError("rules check: expected FILE.clp ... or --builtin")
     probs = check_rule_files(args.files, world=args.world, builtin=not args.no_builtin_rules)
     if probs:
         templates = None
@@ -84,6 +100,13 @@ def check(args) -> int:
         print(f"{len(probs)} problem{'s' if len(probs) != 1 else ''} in "
               f"{len({p.file for p in probs})} of {len(args.files)} file{'s' if len(args.files) != 1 else ''}")
         return 2
+    warnings = _mind_warnings(args)
+    for w in warnings:
+        print(w)
+    if not args.files:
+        print(f"ok: built-in rules of the {args.world} world; {len(warnings)} independent-minds "
+              f"warning{'s' if len(warnings) != 1 else ''}")
+        return 0
     eng = _engine(args, args.files)  # as a run would load them (with --air: the air rules too)
     builtin = {} if args.no_builtin_rules else dict(_engine(args).rules())
     files = set(args.files)

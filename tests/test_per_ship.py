@@ -1,0 +1,123 @@
+"""Independent minds: `oodsim run --engines per-ship` (one CLIPS environment per OOD-driven ship)
+gives the shared environment's orders and tracks, and each ship's engine holds only her own facts."""
+
+import dataclasses
+import json
+
+import pytest
+
+from oodsim.cli import main
+from oodsim.errors import UserError
+from oodsim.sim.simulation import SimOptions, Simulation
+from oodsim.world.scenario import load_scenario
+
+
+def run(tmp_path, capsys, name, engines, *args):
+    """`oodsim run NAME --engines ENGINES ...` in this process: (run folder, summary)."""
+    out = tmp_path / engines
+    assert main(["run", name, "--quiet", "--engines", engines, "--out", str(out), *args]) == 0
+    return out, json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def orders(out):
+    """The order records of events.jsonl: (t, entity, heading, speed), in time order."""
+    events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
+    return sorted((e["t"], e["entity"], e["heading"], e["speed"]) for e in events if e["kind"] == "order")
+
+
+def assert_same_decisions(tmp_path, capsys, name, *args):
+    """The shared and the per-ship run of a scenario: the same orders, tracks and rule firings."""
+    a, sa = run(tmp_path, capsys, name, "shared", *args)
+    b, sb = run(tmp_path, capsys, name, "per-ship", *args)
+    assert (sa["engines"], sb["engines"]) == ("shared", "per-ship")
+    assert orders(a), "no orders: nothing was compared"
+    assert orders(b) == orders(a)
+    assert (b / "tracks.csv").read_bytes() == (a / "tracks.csv").read_bytes()
+    assert sb["rule_firings"] == sa["rule_firings"]
+
+
+def test_a_lake_run_decides_the_same_per_ship(tmp_path, capsys):
+    assert_same_decisions(tmp_path, capsys, "lake", "--seed", "1", "--duration", "1500")
+
+
+def test_an_open_water_multi_ship_run_decides_the_same_per_ship(tmp_path, capsys):
+    assert_same_decisions(tmp_path, capsys, "imazu-18", "--duration", "1500")
+
+
+def test_lake_seed_3_decides_the_same_per_ship(tmp_path, capsys):
+    """Fails with today's collision.clp: at t = 1990.9 s the cruiser and the carrier, each giving way
+    with her turn blocked by the shore, both meet colreg-close-quarters-blocked-stop.  In one shared
+    environment the cruiser stops first, and the carrier's rule, which also reads the cruiser's
+    encounter (`(not (encounter (own ?c) (other ?o) ... (speed 0)))`), lets her go on; each in her
+    own environment, both stop."""
+    assert_same_decisions(tmp_path, capsys, "lake", "--seed", "3", "--duration", "2100")
+
+
+def lake(engines, seconds, **changes):
+    scenario = load_scenario("lake", seed=3)
+    if changes:
+        scenario = dataclasses.replace(scenario, entities=[dataclasses.replace(e, **changes.get(e.id, {}))
+                                                           for e in scenario.entities])
+    sim = Simulation(scenario, SimOptions(engines=engines))
+    sim.run(seconds)
+    return sim
+
+
+def test_each_ship_decides_from_her_own_facts_and_contacts_only():
+    sim = lake("per-ship", 30.0)
+    assert sorted(sim.engine.engines) == sorted(sim.fleet.ids)
+    for sid, eng in sim.engine.engines.items():
+        assert [f.split()[2] for f in eng.facts("ship")] == [f"{sid})"]
+        contacts = eng.facts("contact")
+        assert len(contacts) == len(sim.fleet) - 1  # the other two, as she perceives them
+        assert all(f"(own {sid})" in c for c in contacts)
+        assert all(f"(own {sid})" in f for f in eng.facts("shore") + eng.facts("zone"))
+
+
+def test_a_fixed_ship_gets_no_engine_and_the_shared_engine_sees_every_ship():
+    per_ship = lake("per-ship", 5.0, **{"AOR-1": {"behavior": "fixed"}})
+    assert sorted(per_ship.engine.engines) == ["CG-52", "CV-63"]
+    shared = lake("shared", 5.0)
+    assert len(shared.engine.facts("ship")) == 3 and len(shared.engine.facts("contact")) == 6
+
+
+TWO_SHIPS = """[scenario]
+world = "open"
+{engines}
+[[entity]]
+id = "A"
+class = "CG"
+x = 0.0
+y = -6000.0
+heading = 0.0
+speed = 15.0
+goal = [0.0, 8000.0]
+
+[[entity]]
+id = "B"
+class = "AOR"
+x = 6000.0
+y = 0.0
+heading = 270.0
+speed = 12.0
+goal = [-8000.0, 0.0]
+"""
+
+
+def test_the_scenario_can_ask_for_per_ship_engines_and_the_option_wins(tmp_path, capsys):
+    toml = tmp_path / "crossing.toml"
+    toml.write_text(TWO_SHIPS.format(engines='engines = "per-ship"'))
+    assert Simulation(load_scenario(str(toml))).summary()["engines"] == "per-ship"
+    _, summary = run(tmp_path, capsys, str(toml), "shared", "--duration", "10")
+    assert summary["engines"] == "shared"
+
+
+def test_bad_engines_are_one_line_errors_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "lake", "--engines", "each", "--out", str(tmp_path / "x")])
+    err = capsys.readouterr().err.strip()
+    assert exc.value.code == 2 and "--engines" in err and "per-ship" in err and "\n" not in err
+    toml = tmp_path / "bad.toml"
+    toml.write_text(TWO_SHIPS.format(engines='engines = "each"'))
+    with pytest.raises(UserError, match="engines.*shared, per-ship"):
+        load_scenario(str(toml))
