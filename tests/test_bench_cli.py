@@ -56,6 +56,21 @@ def test_scenario_bench_general_path_decides_the_same(oodsim_cmd):
         assert fused[key] == general[key], key
 
 
+def test_scenario_bench_shared_and_per_ship_engines_side_by_side(oodsim_cmd):
+    out = bench(oodsim_cmd, "--scenario", "lake", "--duration", "120", "--engines", "both")
+    shared, per_ship = out["engines"]["shared"], out["engines"]["per-ship"]
+    assert (shared["engines"], per_ship["engines"]) == ("shared", "per-ship")
+    for key in ("orders", "rule_firings", "facts_written", "min_separation_yd"):
+        assert shared[key] == per_ship[key], key
+    assert out["per_ship_slowdown"] == pytest.approx(shared["realtime_factor"] / per_ship["realtime_factor"], abs=0.01)
+
+
+def test_phases_of_per_ship_engines_exit_2(oodsim_cmd):
+    res = subprocess.run([*oodsim_cmd, "bench", "--scenario", "lake", "--phases", "--engines", "per-ship"],
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and res.stderr.strip().startswith("oodsim: error: --phases: with --engines shared")
+
+
 def test_unknown_scenario_exits_2(oodsim_cmd):
     res = subprocess.run([*oodsim_cmd, "bench", "--scenario", "no-such-sea"], capture_output=True, text=True)
     assert res.returncode == 2 and "no-such-sea" in res.stderr and "Traceback" not in res.stderr

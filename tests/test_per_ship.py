@@ -121,3 +121,38 @@ def test_bad_engines_are_one_line_errors_exit_2(tmp_path, capsys):
     toml.write_text(TWO_SHIPS.format(engines='engines = "each"'))
     with pytest.raises(UserError, match="engines.*shared, per-ship"):
         load_scenario(str(toml))
+
+
+def box_run(engines, seconds):
+    """The box world's first 15 s, its helicopter told to land at 2 s and the cruiser to fire at 5 s:
+    (sim, events)."""
+    scenario = load_scenario("box")
+    land, fire = scenario.commands[:2]
+    scenario = dataclasses.replace(scenario, commands=[dataclasses.replace(land, t=2.0),
+                                                       dataclasses.replace(fire, t=5.0)])
+    sim = Simulation(scenario, SimOptions(engines=engines))
+    events = []
+
+    class Log:
+        def on_event(self, _sim, record):
+            events.append(record)
+
+        def on_step(self, _sim):
+            pass
+
+    sim.observers.append(Log())
+    sim.run(seconds)
+    return sim, sorted(events, key=lambda e: (e["t"], e["entity"], e["kind"]))
+
+
+def test_air_entities_decide_in_one_engine_and_a_ships_fire_in_hers():
+    shared, a = box_run("shared", 15.0)
+    per_ship, b = box_run("per-ship", 15.0)
+    assert sorted(per_ship.engine.engines) == ["CG-52", "CV-63"] and per_ship.engine._air is not None
+    assert [e["shooter"] for e in b if e["kind"] == "launch"] == ["CG-52"]  # her `fire`, in her engine
+    assert any(e["kind"] == "order" for e in b) and b == a
+    air = per_ship.engine._air
+    assert air.facts("ship") == [] and air.facts("helo") and "land" in " ".join(air.facts("helo-task"))
+    assert len(per_ship.engine.engines["CG-52"].facts("threat")) == 2  # the two strike fighters she sees
+    for name in ("x", "y", "heading", "u"):
+        assert (getattr(per_ship.fleet.state, name) == getattr(shared.fleet.state, name)).all()

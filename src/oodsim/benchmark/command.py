@@ -46,6 +46,9 @@ def register(sub) -> None:
     p.add_argument("--general", action="store_true",
                    help="--scenario: take the general per-kernel path even where the fused cycle applies "
                    "(sim/cycle.py), to compare the two")
+    p.add_argument("--engines", choices=("shared", "per-ship", "both"), default="shared",
+                   help="--scenario: one CLIPS environment for every OOD ship, one per ship (oodsim run "
+                   "--engines), or both one after the other, reported side by side")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -104,7 +107,11 @@ def run(args) -> int:
     if args.scenario is not None:
         if args.processes > 1:
             raise UserError("--scenario: not with --processes (the split fleet is open-water traffic)")
+        if args.phases and args.engines != "shared":
+            raise UserError("--phases: with --engines shared only (per-ship engines are made during the run)")
         return _run_scenario(args, load_scenario(args.scenario, seed=args.seed, duration=args.duration))
+    if args.engines != "shared":
+        raise UserError("--engines: with --scenario only (traffic runs in one shared environment)")
     if args.physics_hz is None:
         args.physics_hz = 30.0
     if args.ships < 1:
@@ -172,11 +179,25 @@ def _machine() -> str:
 
 
 def _run_scenario(args, scenario) -> int:
-    """`oodsim bench --scenario NAME`: one headless run of a scenario, no recording (as `oodsim run --quiet`
-    but without writing files), reporting its real-time factor and optionally where the time goes."""
+    """`oodsim bench --scenario NAME`: headless runs of a scenario, no recording (as `oodsim run --quiet`
+    but without writing files), reporting the real-time factor and optionally where the time goes;
+    with `--engines both` the shared and the per-ship run side by side."""
+    if args.engines != "both":
+        print(json.dumps(_scenario_result(args, scenario, args.engines)))
+        return 0
+    runs = {e: _scenario_result(args, scenario, e) for e in ("shared", "per-ship")}
+    print(json.dumps({"scenario": scenario.name, "engines": runs,
+                      "per_ship_slowdown": round(runs["shared"]["realtime_factor"]
+                                                 / runs["per-ship"]["realtime_factor"], 2),
+                      "machine": _machine()}))
+    return 0
+
+
+def _scenario_result(args, scenario, engines: str) -> dict:
+    """One headless run of the scenario with these engines: its result object."""
     from ..sim.simulation import SimOptions, Simulation
 
-    opt = SimOptions(decision_hz=args.decision_hz)
+    opt = SimOptions(decision_hz=args.decision_hz, engines=engines)
     if args.physics_hz is not None:
         opt.physics_hz = args.physics_hz
     opt.fused_cycle = not args.general
@@ -186,7 +207,7 @@ def _run_scenario(args, scenario) -> int:
     result = {
         "scenario": scenario.name, "ships": n, "sim_seconds": round(sim.t, 3), "wall_seconds": round(wall, 4),
         "realtime_factor": round(sim.t / wall, 1), "physics_hz": opt.physics_hz, "decision_hz": opt.decision_hz,
-        "cycle": "general" if sim._fused is None else "fused",
+        "cycle": "general" if sim._fused is None else "fused", "engines": engines,
         "ship_decisions_per_s": round(n * sim.stats.decision_cycles / wall, 1),
         "orders": sim.stats.orders, "rule_firings": sim.stats.rule_firings,
         "facts_written": sim.engine.facts_written, "collisions": sim.stats.collisions,
@@ -197,5 +218,4 @@ def _run_scenario(args, scenario) -> int:
         result["phases_us_per_cycle"] = phase_report(acc, wall, sim.stats.decision_cycles)
     result["peak_rss_mb"] = round(peak_rss_mb(), 1)
     result["machine"] = _machine()
-    print(json.dumps(result))
-    return 0
+    return result

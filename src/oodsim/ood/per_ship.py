@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import UserError
 from .engine import OODEngine, Order
 from .facts import SHIP, Frame, to_frames
-from .split import split_frames
+from .split import FrameSplitter
 
 ENGINES = ("shared", "per-ship")
 _SHIP_TABLES = {"boxes": "own", "threats": "own"}  # air-side tables with rows owned by a ship
@@ -53,6 +53,7 @@ class PerShipEngines:
         self._air: OODEngine | None = None
         self._trace = None  # (rules, on_fire) for engines made later
         self._retired = [0, 0]  # rule firings and facts written of engines dropped
+        self._splitter = FrameSplitter()
         self.air_orders, self.launches, self.notices = [], [], []
 
     def _new(self) -> OODEngine:
@@ -77,7 +78,7 @@ class PerShipEngines:
     def decide(self, t: float, ships, contacts=None, shore=None, zones=None, commands: Iterable[Mapping] = (),
                **air: Mapping | None) -> list[Order]:
         """OODEngine.decide for each ship on her share of the frames; the orders of all."""
-        shares = split_frames(*to_frames(ships, contacts, shore, zones))
+        shares = self._splitter.split(*to_frames(ships, contacts, shore, zones))
         for sid in set(self.engines) - {sid for sid, _ in shares}:  # no longer OOD-driven (or gone)
             self._drop(sid)
         commands = list(commands)
