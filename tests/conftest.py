@@ -8,6 +8,20 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+class EventLog:
+    """A simulation observer that keeps every event record (`events`)."""
+
+    def __init__(self, sim):
+        self.events: list[dict] = []
+        sim.observers.append(self)
+
+    def on_event(self, _sim, record):
+        self.events.append(record)
+
+    def on_step(self, _sim):
+        pass
+
+
 @pytest.fixture
 def oodsim_cmd():
     """The installed console script (same interpreter as the tests)."""

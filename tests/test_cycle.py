@@ -6,6 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from conftest import EventLog
 from oodsim.sim.cycle import FusedCycle
 from oodsim.sim.simulation import Simulation, SimOptions
 from oodsim.sim.situation import OODInputs
@@ -42,18 +43,9 @@ def test_fused_frames_are_the_general_frames_cycle_by_cycle(name):
 
 def run(scenario, fused: bool, seconds: float):
     sim = Simulation(scenario, SimOptions(fused_cycle=fused))
-    events = []
-
-    class Log:
-        def on_event(self, _sim, record):
-            events.append(record)
-
-        def on_step(self, _sim):
-            pass
-
-    sim.observers.append(Log())
+    log = EventLog(sim)
     sim.run(seconds)
-    return sim, events
+    return sim, log.events
 
 
 def test_a_fused_lake_run_is_the_general_run():

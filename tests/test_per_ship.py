@@ -6,10 +6,13 @@ import json
 
 import pytest
 
+from conftest import ROOT, EventLog
 from oodsim.cli import main
 from oodsim.errors import UserError
 from oodsim.sim.simulation import SimOptions, Simulation
 from oodsim.world.scenario import load_scenario
+
+DATA = ROOT / "tests" / "data"
 
 
 def run(tmp_path, capsys, name, engines, *args):
@@ -40,8 +43,8 @@ def test_a_lake_run_decides_the_same_per_ship(tmp_path, capsys):
     assert_same_decisions(tmp_path, capsys, "lake", "--seed", "1", "--duration", "1500")
 
 
-def test_an_open_water_multi_ship_run_decides_the_same_per_ship(tmp_path, capsys):
-    assert_same_decisions(tmp_path, capsys, "imazu-18", "--duration", "1500")
+def test_an_open_water_four_ship_run_decides_the_same_per_ship(tmp_path, capsys):
+    assert_same_decisions(tmp_path, capsys, str(DATA / "four_ships_ood.toml"), "--duration", "1500")
 
 
 def test_lake_seed_3_decides_the_same_per_ship(tmp_path, capsys):
@@ -51,6 +54,15 @@ def test_lake_seed_3_decides_the_same_per_ship(tmp_path, capsys):
     encounter (`(not (encounter (own ?c) (other ?o) ... (speed 0)))`), lets her go on; each in her
     own environment, both stop."""
     assert_same_decisions(tmp_path, capsys, "lake", "--seed", "3", "--duration", "2100")
+
+
+def test_the_carrier_giving_way_to_the_stopping_oiler_decides_the_same_per_ship(tmp_path, capsys):
+    """Fails with today's collision.clp: at t = 543.3 s the oiler stops for the carrier
+    (colreg-close-quarters-blocked-stop); in one shared environment the carrier, her turn blocked,
+    stops too (colreg-give-way-blocked-stop-for-stopping reads the oiler's encounter: `(encounter
+    (own ?c) (other ?o) ... (speed 0))`, 755 yd apart at the closest); each in her own environment,
+    the carrier cannot know of the oiler's stop, goes on at 7.5 kt and passes 378 yd off."""
+    assert_same_decisions(tmp_path, capsys, "lake-giveway-stopping-aor", "--duration", "700")
 
 
 def lake(engines, seconds, **changes):
@@ -131,18 +143,9 @@ def box_run(engines, seconds):
     scenario = dataclasses.replace(scenario, commands=[dataclasses.replace(land, t=2.0),
                                                        dataclasses.replace(fire, t=5.0)])
     sim = Simulation(scenario, SimOptions(engines=engines))
-    events = []
-
-    class Log:
-        def on_event(self, _sim, record):
-            events.append(record)
-
-        def on_step(self, _sim):
-            pass
-
-    sim.observers.append(Log())
+    log = EventLog(sim)
     sim.run(seconds)
-    return sim, sorted(events, key=lambda e: (e["t"], e["entity"], e["kind"]))
+    return sim, sorted(log.events, key=lambda e: (e["t"], e["entity"], e["kind"]))
 
 
 def test_air_entities_decide_in_one_engine_and_a_ships_fire_in_hers():
