@@ -1,0 +1,198 @@
+"""The avoidance core (ood/colav.py): the predictive evaluation of course offsets and speeds, the chart's
+distance grid, and the plan's why.  Properties, not the numbers one set of weights gives: the weights
+are tuned."""
+
+import numpy as np
+import pytest
+
+from oodsim.ood import OODEngine
+from oodsim.ood.colav import OFFSETS_DEG, ROLE_CODES, SPEED_FACTORS, Choice, Planner, Weights, distance_grid, \
+    evaluate, why_plan
+from oodsim.ood.params import DEFAULT_PARAMS
+from oodsim.units import KNOT_IN_YDS
+from oodsim.world.chart import load_chart
+from test_ood_support import contacts, ships
+
+NF = SPEED_FACTORS.shape[0]
+NO_GRID = (np.zeros((0, 0)), 0.0, 0.0, 1.0)
+
+
+@pytest.fixture(scope="module")
+def planner():
+    return Planner(dict(DEFAULT_PARAMS))
+
+
+def own(x=0.0, y=0.0, heading=0.0, speed=15.0, td=1000.0, tau=60.0, length=180.0):
+    gnct = max(DEFAULT_PARAMS["gnct_min"], DEFAULT_PARAMS["gnct_factor"] * td)
+    return np.array([x, y, heading, speed, 0.0, td, tau, length, 1.5 * gnct, 0.4 * gnct])
+
+
+def contact_arrays(*cs):
+    """(x, y, heading, speed kt, role) per contact -> evaluate's contact arrays."""
+    cx = np.array([c[0] for c in cs], float)
+    cy = np.array([c[1] for c in cs], float)
+    v = np.array([c[3] for c in cs], float) * KNOT_IN_YDS
+    h = np.radians([c[2] for c in cs])
+    return cx, cy, v * np.sin(h), v * np.cos(h), np.full(len(cs), 180.0), \
+        np.array([ROLE_CODES[c[4]] for c in cs], dtype=np.int64)
+
+
+def costs(planner, ownv, cs, last=(0.0, -1.0), grid=NO_GRID, w=None, heading=None, speed=None):
+    """evaluate's (cost, near, who, shore), each as an (offset, factor) table."""
+    out = evaluate(ownv, float(ownv[2] if heading is None else heading), float(ownv[3] if speed is None else speed),
+                   *contact_arrays(*cs), OFFSETS_DEG, SPEED_FACTORS, float(last[0]), float(last[1]),
+                   *grid, planner._w if w is None else w)
+    return [a.reshape(OFFSETS_DEG.shape[0], NF) for a in out]
+
+
+def best(cost):
+    k = int(np.argmin(cost))
+    return float(OFFSETS_DEG[k // NF]), float(SPEED_FACTORS[k % NF])
+
+
+def test_head_on_the_best_candidate_is_a_starboard_alteration_of_at_least_30(planner):
+    cost, near, _, _ = costs(planner, own(), [(0.0, 8000.0, 180.0, 15.0, "head-on")])
+    off, fac = best(cost)
+    assert off >= 30.0, (off, fac)
+    hold = cost[OFFSETS_DEG.tolist().index(0.0), 0]
+    assert hold > cost.min() + 1.0  # holding course and speed into her is far worse
+    assert near.ravel()[int(np.argmin(cost))] > near[OFFSETS_DEG.tolist().index(0.0), 0] + 500.0
+
+
+def test_give_way_to_a_crossing_from_starboard_passes_astern_at_a_safe_distance(planner):
+    # B bears 045 at 8,485 yd heading 270, on a collision course (as test_ood_collision's crossing)
+    b = (6000.0, 6000.0, 270.0, 15.0, "give-way")
+    cost, near, _, _ = costs(planner, own(), [b])
+    off, fac = best(cost)
+    k = int(np.argmin(cost))
+    assert off > 0.0  # to starboard
+    assert near.ravel()[k] >= 0.5 * planner.weights.safe_yd
+    # astern of her: own ship on the chosen course reaches B's track (y = 6,000) after B has passed
+    # the crossing point, i.e. B is west of it then
+    course = np.radians(off)
+    t_cross = 6000.0 / (15.0 * fac * KNOT_IN_YDS * np.cos(course)) if np.cos(course) > 0.05 else np.inf
+    if np.isfinite(t_cross):
+        x_cross = 15.0 * fac * KNOT_IN_YDS * np.sin(course) * t_cross
+        x_b = 6000.0 - 15.0 * KNOT_IN_YDS * t_cross
+        assert x_cross > x_b, (off, fac, x_cross, x_b)
+
+
+@pytest.mark.parametrize("rel, heading", [(20.0, 250.0), (45.0, 270.0), (70.0, 290.0), (90.0, 300.0)])
+def test_a_give_way_vessel_is_never_given_a_port_alteration_while_a_starboard_one_exists(planner, rel, heading):
+    r = 6000.0
+    tb = np.radians(rel)
+    cost, _, _, _ = costs(planner, own(), [(r * np.sin(tb), r * np.cos(tb), heading, 15.0, "give-way")])
+    off, _ = best(cost)
+    assert off >= 0.0
+    port = cost[OFFSETS_DEG < 0.0]
+    stbd = cost[OFFSETS_DEG > 0.0]
+    assert port.min() > stbd.min()
+
+
+def test_the_stand_on_role_forbids_port_only_for_a_vessel_on_her_port_side(planner):
+    # a stand-on contact on the port side keeps the port-alteration penalty (Rule 17 c); on the
+    # starboard side the planner weighs her as close quarters (either side)
+    from oodsim.ood.colav import _role_for
+    assert _role_for(ROLE_CODES["stand-on"], 300.0) == ROLE_CODES["stand-on"]
+    assert _role_for(ROLE_CODES["stand-on"], 60.0) == ROLE_CODES["close-quarters"]
+    cost, _, _, _ = costs(planner, own(), [(-5000.0, 5000.0, 90.0, 15.0, "stand-on")])
+    off, _ = best(cost)
+    assert off >= 0.0  # never to port for a vessel on her port side
+
+
+def test_no_contact_no_chart_holds_course_and_speed(planner):
+    cost, _, who, _ = costs(planner, own(), [(30000.0, 30000.0, 0.0, 10.0, "monitor")])
+    assert best(cost) == (0.0, 1.0)
+
+
+def test_hysteresis_the_last_choice_is_kept_when_costs_are_equal(planner):
+    # a stationary contact dead ahead, weighed only for proximity (monitor), no port factor: the
+    # picture is symmetric, the turn 45 to port costs what 45 to starboard does
+    w = planner._w.copy()
+    w[9] = 1.0  # port_factor
+    ahead = [(0.0, 3000.0, 0.0, 0.0, "monitor")]
+    cost0, _, _, _ = costs(planner, own(), ahead, w=w)
+    i45, im45 = OFFSETS_DEG.tolist().index(45.0), OFFSETS_DEG.tolist().index(-45.0)
+    assert cost0[i45, 0] == pytest.approx(cost0[im45, 0], rel=1e-9)
+    for last in (45.0, -45.0):
+        cost, _, _, _ = costs(planner, own(), ahead, last=(last, 1.0), w=w)
+        assert cost[OFFSETS_DEG.tolist().index(last), 0] == pytest.approx(cost0[OFFSETS_DEG.tolist().index(last), 0])
+        assert (cost >= cost0 - 1e-9).all()  # changing from the last choice only ever costs
+        if best(cost0)[0] in (45.0, -45.0):
+            assert best(cost) == (last, 1.0)
+    # whatever the best is, last = best keeps it
+    b = best(cost0)
+    assert best(costs(planner, own(), ahead, last=b, w=w)[0]) == b
+
+
+def test_distance_grid_is_zero_on_land_and_grows_away_from_the_shore():
+    chart = load_chart("roys_lake")
+    grid, x0, y0, cell = distance_grid(chart)
+    assert distance_grid(chart)[0] is grid  # built once per chart
+    rng = np.random.default_rng(7)
+    xmin, ymin, xmax, ymax = chart.bounds
+    i = rng.integers(2, grid.shape[0] - 2, 400)
+    j = rng.integers(2, grid.shape[1] - 2, 400)
+    x, y = x0 + (i + 0.5) * cell, y0 + (j + 0.5) * cell
+    water = np.asarray(chart.is_water(x, y), dtype=bool)
+    assert water.any() and (~water).any()
+    assert (grid[i[~water], j[~water]] == 0.0).all()
+    assert (grid[i[water], j[water]] > 0.0).all()
+    # growing away from the shore: a water cell is at least as far from land as each neighbour less a cell
+    for a, b in zip(i[water], j[water]):
+        nb = grid[a - 1:a + 2, b - 1:b + 2]
+        assert (np.abs(nb - grid[a, b]) <= 1.5 * cell + 1e-6).all()
+    # the grid's distance is a true distance to land: no land within it (checked on a ring)
+    k = int(np.argmax(grid[i, j] * water))
+    cx, cy, d = x[k], y[k], grid[i[k], j[k]]
+    ang = np.linspace(0.0, 2 * np.pi, 72, endpoint=False)
+    inside = np.asarray(chart.is_water(cx + 0.9 * (d - cell) * np.sin(ang), cy + 0.9 * (d - cell) * np.cos(ang)), bool)
+    assert inside.all()
+
+
+def test_with_the_chart_a_candidate_leading_onto_land_costs_more_than_one_into_open_water():
+    # the oiler of lake-aor-swing-island-se: a water point 300-600 yd off the shore, heading along
+    # it with the land on her starboard beam; a turn toward the land costs more than the same turn away
+    chart = load_chart("roys_lake")
+    grid, x0, y0, cell = distance_grid(chart)
+    p = Planner(dict(DEFAULT_PARAMS), chart)
+    ii, jj = np.nonzero((grid > 300.0) & (grid < 600.0))
+    k = len(ii) // 3
+    a, b = ii[k], jj[k]
+    x, y = x0 + (a + 0.5) * cell, y0 + (b + 0.5) * cell
+    gx = grid[min(a + 1, grid.shape[0] - 1), b] - grid[max(a - 1, 0), b]
+    gy = grid[a, min(b + 1, grid.shape[1] - 1)] - grid[a, max(b - 1, 0)]
+    to_land = np.degrees(np.arctan2(-gx, -gy)) % 360.0  # down the distance gradient
+    heading = (to_land - 90.0) % 360.0  # land on her starboard beam
+    ownv = own(x, y, heading, 12.0, td=820.0, tau=234.0, length=180.0)
+    cost, _, _, shore = costs(p, ownv, [(x + 30000.0, y + 30000.0, 0.0, 0.0, "monitor")], grid=(grid, x0, y0, cell))
+    for off in (60.0, 90.0):
+        i_land, i_open = OFFSETS_DEG.tolist().index(off), OFFSETS_DEG.tolist().index(-off)
+        assert cost[i_land, 0] > cost[i_open, 0] + 1.0, off
+        assert shore[i_land, 0] <= shore[i_open, 0]  # the nearest shore on her path: no farther
+    off, fac = best(cost)
+    assert off <= 0.0 or fac < 1.0  # not the full-speed turn toward the land
+
+
+def test_the_plan_through_the_engine_names_the_contact_and_situation_and_what_it_beat():
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 0], [-5000, 5000], [0, 180], [15, 15])
+    o = {x.ship: x for x in eng.decide(0.0, s, contacts(s))}
+    for ship, other in (("A", "B"), ("B", "A")):
+        why = o[ship].why
+        assert why.startswith(f"meeting: {other} (head-on) → plan: ")
+        assert "to starboard" in why.split("→ plan: ")[1].split(",")[0]
+        assert "beat holding course and speed" in why and "the best the other way" in why
+    assert eng.planner.calls >= 2
+
+
+def test_why_plan_puts_the_nearest_encounter_first():
+    c = Choice(course=45.0, speed=7.5, offset=45.0, factor=0.5, cost=0.3, near_yd=1520.0, near_who="C",
+               shore_yd=1.0e12, keep_cost=9.0, keep_near_yd=12.0, other_side="")
+    w = why_plan(c, {"B": "give-way", "C": "head-on"}, {"B": "crossing", "C": "meeting"})
+    assert w.startswith("meeting: C (head-on); crossing: B (give-way) → plan: 45° to starboard, half speed")
+    assert "steer 045 at 7.5 kt" in w and "passes C 1,520 yd" in w and "shore" not in w
+
+
+def test_weights_default_to_a_horizon_that_covers_the_risk_window():
+    assert Weights().horizon_s >= DEFAULT_PARAMS["tcpa_act"]
