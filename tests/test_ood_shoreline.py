@@ -124,47 +124,6 @@ def test_imminent_grounding_outranks_collision_avoidance():
     assert o[0].rules[-1] == "shore-near-steer-open-side" and o[0].heading == 330.0
 
 
-def test_an_avoiding_turn_into_shoal_water_slows_down_instead():
-    from test_ood_support import contacts
-
-    eng = OODEngine("lake")
-    s = ships(["A", "B"], [0, 4000], [0, 4000], [0, 270], [15, 15], ood=[True, False],
-              tactical_diameter=[1000.0, 1000.0])
-    # starboard (where the give-way turn goes) is shoal water 0.8 x get-no-closer-than away
-    sh = shore(ahead=BIG, stbd=0.8 * LIMIT)
-    sh = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in sh.items()}
-    o = eng.decide(0.0, s, contacts(s), shore=sh)
-    assert [x.ship for x in o] == ["A"]
-    assert o[0].rules[-1] == "colreg-avoid-slow-instead"
-    assert o[0].heading == 0.0 and o[0].speed == pytest.approx(7.5)  # kept her heading, took way off
-    assert "shoal water" in o[0].why
-
-
-def test_an_avoiding_course_blocked_by_the_shore_ahead_leaves_the_turn_to_the_shore_rules():
-    from test_ood_support import contacts
-
-    # as above, but the shore is also 0.6 x get-no-closer-than ahead (inside shore-blocked-factor x
-    # the limit): keeping her heading would put her aground, so the shore turn (to port, the open
-    # side) outranks the COLREG intent, at the speed COLREG asked for (lake seeds 42, 77, 81, ...;
-    # scenario lake-colreg-shoal) -- before, it waited for the shore at 0.5 x the limit
-    eng = OODEngine("lake")
-    s = ships(["A", "B"], [0, 4000], [0, 4000], [0, 270], [15, 15], ood=[True, False],
-              tactical_diameter=[1000.0, 1000.0])
-    sh = shore(ahead=0.6 * LIMIT, stbd=0.8 * LIMIT)
-    sh = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in sh.items()}
-    o = eng.decide(0.0, s, contacts(s), shore=sh)
-    assert [x.ship for x in o] == ["A"]
-    assert o[0].rules[-1] == "shore-near-steer-open-side"
-    assert 180 < o[0].heading < 360 and o[0].speed == pytest.approx(7.5)
-    assert "avoiding course blocked by the shore, 7.5 kt" in o[0].why
-    # the shore ahead beyond shore-blocked-factor x the limit: COLREG keeps the helm (slows)
-    eng = OODEngine("lake")
-    sh = shore(ahead=0.9 * LIMIT, stbd=0.8 * LIMIT)
-    sh = {k: np.concatenate([v, v]) if k != "clear" else np.vstack([v, v]) for k, v in sh.items()}
-    o = eng.decide(0.0, s, contacts(s), shore=sh)
-    assert o[0].rules[-1] == "colreg-avoid-slow-instead" and o[0].heading == 0.0
-
-
 def test_a_channel_beacon_across_the_island_is_not_taken(eng):
     # zone V, heading 320: the seed steers at beacon F (bearing 290) -- but the shore on that side
     # (the island) is 400 yd off, so the ship turns to the open side instead
@@ -296,20 +255,6 @@ def test_the_carrier_does_not_turn_toward_a_point_her_advance_reaches(eng):
     assert o[0].heading == pytest.approx(241.8) and "turn 30° to port" in o[0].why
 
 
-def test_an_avoiding_turn_beyond_the_beam_is_blocked_when_her_turn_does_not_fit(eng):
-    # COLREG's avoiding course 136 degrees to starboard of the carrier's heading (lake seed 82 at
-    # t = 4,025 s: 190 -> 326).  The starboard beam ray is clear -- the old test looked at it alone, and
-    # she turned across the south shore -- but the 30-degree ray (1,500 yd) does not hold her path
-    def blocked(tu, s30=1500.0, near=1500.0, fwd=1500.0):
-        r = eng.eval(f"(course-into-shore {tu} 3000.0 4000.0 4000.0 4000.0 {s30} 3000.0 {BIG} "
-                     f"{near} {fwd} {CV_TD} {2 * CV_TD})")
-        return str(r) == "TRUE"
-    assert blocked(136.0)
-    assert not blocked(136.0, s30=2000.0)  # her path fits that side, the nearest shore is forward
-    assert blocked(136.0, s30=2000.0, near=1000.0)  # the nearest shore is abaft the beam, inside the limit
-    assert not blocked(60.0)  # up to the beam the ray toward the course decides, as before (3,000 yd)
-
-
 # Groundings found by `oodsim eval lake`, kept as deterministic scenarios: lake-island-tip (the old
 # rules grounded her on the island's tip at t = 209 s), lake-island-corner (turned to port onto the
 # NW corner at t = 214 s), lake-colreg-shoal (COLREG kept the helm, heading for the NE shore, until
@@ -415,15 +360,16 @@ def test_a_swing_past_the_island_is_completed_not_reversed(oodsim_cmd, tmp_path,
 
 def test_no_shore_turn_to_port_against_her_swing_to_starboard(oodsim_cmd, tmp_path):
     # lake seed 48 (scenario lake-aor-swing-island-se): the oiler, swinging to starboard past the
-    # island's SE tip, was turned to port against her swing and grounded (t = 352 s).  Since
-    # colreg-give-way-course-stale she holds her heading instead of taking the blocked give-way turn;
-    # whatever she does, no order to port may come while she swings to starboard faster than
-    # shore-swing-min-rate.
+    # island's SE tip, was turned to port against her swing and grounded (t = 352 s).  Her give-way
+    # plan (colav-plan) is weighed against the chart now; whatever she does, no order to port may
+    # come while she swings to starboard faster than shore-swing-min-rate.
     summary, events, tracks = _run_folder(oodsim_cmd, tmp_path / "run", "lake-aor-swing-island-se")
     assert summary["complete"] and summary["groundings"] == 0 and summary["collisions"] == 0
     hdg = {round(float(r["t"])): float(r["heading"]) for r in tracks if r["id"] == "AOR-1"}
     rate = {t: ((hdg[t] - hdg[t - 1] + 180.0) % 360.0 - 180.0) for t in hdg if t - 1 in hdg}
-    ports = [e for e in events if e["kind"] == "order" and e["entity"] == "AOR-1" and "to port" in e["why"]]
+    # orders that turn her to port (a COLREG why also names the best turn "the other way": not an order)
+    ports = [e for e in events if e["kind"] == "order" and e["entity"] == "AOR-1"
+             and (e["heading"] - e["prev_heading"] + 180.0) % 360.0 - 180.0 < -1.0]
     assert ports and len(rate) > 400  # (she does turn to port for the shore, when not swinging)
     assert all(rate.get(int(e["t"]), 0.0) <= DEFAULT_PARAMS["shore_swing_min_rate"] for e in ports)
 
@@ -489,7 +435,8 @@ def test_the_oiler_in_the_west_channel_keeps_room_to_turn(oodsim_cmd, tmp_path, 
     orders = [e for e in events if e["kind"] == "order" and e["entity"] == "AOR-1"]
     first = orders[0]
     assert first["rules"] == ["shore-bow-near-flag", "shore-near-steer-open-side"] and "turn 30°" in first["why"]
-    assert not any(e["speed"] == 0.0 for e in orders)
+    # the shore rules never stop her (a turn always fits); the COLREG plan may take way off for a contact
+    assert not any(e["speed"] == 0.0 for e in orders if e["rules"][-1].startswith("shore-"))
     aor = [r for r in tracks if r["id"] == "AOR-1"]
     near = shore_ahead(np.array([float(r["x"]) for r in aor]), np.array([float(r["y"]) for r in aor]),
                        np.array([float(r["heading"]) for r in aor]), load_chart("roys_lake")).nearest_yd
@@ -570,24 +517,6 @@ def test_the_carrier_in_the_south_channel_goes_down_it_not_onto_the_south_shore(
     assert near.min() > 0.3 * CV_TD
     stops = [e for e in events if e["kind"] == "order" and e["entity"] == "CV-63" and e["speed"] < 1.0]
     assert stops == []  # she never had to take way off
-
-
-def test_a_shore_turn_lets_a_ship_stopped_for_the_other_get_under_way_beyond_her_advance(eng):
-    # the speed a shore turn orders when COLREG's avoiding course is blocked by the shore
-    # (shore-colreg-speed): COLREG's, but never faster than her ordered speed inside her advance
-    # (0.75 TD: the carrier stopped 404 yd off the shore, lake seed 82).  Beyond it the carrier stopped
-    # for the cruiser gets under way at COLREG's 7.5 kt; kept stopped, she lay 20 min in the south
-    # channel and the cruiser ran into her (lake seed 134).
-    level = eng.eval("?*collision*")
-    eng.env.assert_string("(course-blocked (own CV-63) (other CG-52) (course 350.0))")
-    eng.env.assert_string(f"(intent (own CV-63) (level {level}) (heading -1.0) (speed 7.5))")
-    def speed(stop, ordered, ahead):
-        return float(eng.eval(f"(shore-colreg-speed CV-63 {stop} {ordered} {ahead} {CV_TD})"))
-    assert speed(-1.0, 0.0, 1781.8) == 7.5  # stopped, the shore 1,782 yd ahead: under way again
-    assert speed(-1.0, 0.0, 404.0) == -1.0  # inside her advance: she stays stopped
-    assert speed(-1.0, 7.5, 1781.8) == -1.0  # already at COLREG's speed: kept
-    assert speed(0.0, 7.5, 404.0) == 0.0  # the shore turn's own stop wins
-    assert speed(-1.0, 15.0, 1781.8) == 7.5  # slower for COLREG, as before
 
 
 # Lake seed 30 at t = 5,672 s (with fitting-side; seed 76 at t = 6,941 s alike): the carrier in the
