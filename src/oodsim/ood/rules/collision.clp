@@ -288,9 +288,9 @@
   (or (>= (nth$ 1 ?r) ?*clear-range*) (< (nth$ 2 ?r) 0.0)))
 
 (defrule colreg-encounter-past-clear
-  "Past CPA or no longer closing (TCPA <= 0) and beyond clear-range, or not so far but the course she would resume
-   (the goal bearing, else the base course, at the base speed) passes the other at least
-   clear-range off or opens from her: the encounter is over.  Until then a ship that has
+  "Past CPA or no longer closing (TCPA <= 0), and the course she would resume (the goal bearing,
+   else the base course, at the base speed) passes the other at least clear-range off or opens
+   from her: the encounter is over.  Until then a ship that has
    manoeuvred keeps clear (Rules 8 d, 16: keep well clear until finally past and clear) instead of
    turning back into the situation.  A stand-on vessel still holding is clear as soon as the CPA
    is past: keeping clear of her course and speed is the other's duty (Rule 17 d)."
@@ -299,7 +299,7 @@
   (contact (own ?o) (other ?c) (tcpa ?tc&:(<= ?tc 0.0)) (range ?r)
            (true-bearing ?tb) (other-heading ?xh) (other-speed ?xs))
   (ship (id ?o) (has-goal ?g) (goal-bearing ?gb))
-  (test (or (> ?r ?*clear-range*) (eq ?act hold)
+  (test (or (eq ?act hold)
             (resume-clears ?r ?tb ?xh ?xs (if (eq ?g yes) then ?gb else ?bh) ?bs)))
   =>
   (modify ?e (state clear)))
