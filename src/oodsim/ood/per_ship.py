@@ -82,19 +82,18 @@ class PerShipEngines:
         for sid in set(self.engines) - {sid for sid, _ in shares}:  # no longer OOD-driven (or gone)
             self._drop(sid)
         commands = list(commands)
+        owners = {k: np.asarray(air[k][slot]) for k, slot in _SHIP_TABLES.items() if air.get(k) is not None}
         orders, self.air_orders, self.launches, self.notices = [], [], [], []
         for sid, frames in shares:
             eng = self.engines.get(sid)
             if eng is None:
                 eng = self.engines[sid] = self._new()
-            mine = {k: _rows(air.get(k), np.asarray(air[k][slot]) == sid) if air.get(k) is not None else None
-                    for k, slot in _SHIP_TABLES.items()}
+            mine = {k: _rows(air[k], who == sid) for k, who in owners.items()}
             orders += eng.decide(t, *frames, commands=[c for c in commands if str(c["entity"]) == sid], **mine)
             self._gather(eng)
         rest = {k: air.get(k) for k in _AIR_TABLES}
-        for k, slot in _SHIP_TABLES.items():
-            if air.get(k) is not None:
-                rest[k] = _rows(air[k], ~np.isin(np.asarray(air[k][slot]), list(self.engines)))
+        for k, who in owners.items():
+            rest[k] = _rows(air[k], ~np.isin(who, list(self.engines)))
         rest_commands = [c for c in commands if str(c["entity"]) not in self.engines]
         if self._air is not None or rest_commands or any(v is not None for v in rest.values()):
             self._air = self._air or self._new()
