@@ -83,7 +83,8 @@ def build_source(args):
 
     scenario = load_scenario(args.scenario, seed=args.seed, duration=args.duration)
     options = SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz,
-                         rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules)
+                         rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules,
+                         engines="shared")  # (the OOD panel reads one CLIPS environment)
     sim = Simulation(scenario, options)  # a broken rule file is a UserError here, before anything listens
     dis = dis_observer(args, scenario)
     return LiveSource(sim, rate=args.rate, duration=scenario.duration, frame_hz=args.frame_hz,

@@ -168,7 +168,8 @@ def console(args) -> int:
             raise UserError(f"--{name.replace('_', '-')}: {getattr(args, name):g} is not allowed; expected a number > 0")
     scenario = load_scenario(args.scenario, seed=args.seed, duration=args.duration)
     sim = Simulation(scenario, SimOptions(decision_hz=args.decision_hz, physics_hz=args.physics_hz,
-                                          rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules))
+                                          rule_files=tuple(args.rules), builtin_rules=not args.no_builtin_rules,
+                                          engines="shared"))  # (the prompt is one CLIPS environment)
     con = Console(sim, rate=args.rate)
     con.banner()
     return con.loop()
