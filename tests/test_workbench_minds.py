@@ -26,6 +26,16 @@ QUERY = '''(deffunction user-her-order-heading "The heading ?s was ordered." (?s
   =>
   (assert (intent (own ?o) (level ?*transit*) (heading (user-her-order-heading ?c)) (why "follow"))))
 '''
+ANY_QUERY = '''(deffunction user-anyone-stopped "TRUE if any ship's encounter has her stopped." ()
+  (any-factp ((?e encounter)) (< ?e:speed 0.05)))
+
+(defrule user-wait-while-anyone-stopped
+  "Slow down while any ship at all is stopped for someone."
+  (ship (id ?o) (ordered-heading ?oh))
+  (test (user-anyone-stopped))
+  =>
+  (assert (intent (own ?o) (level ?*hold*) (speed 5.0) (why "someone stopped"))))
+'''
 OPEN_OWNER = '''(defrule user-anyone-stand-on
   "Hold while any ship at all stands on."
   (ship (id ?o) (ordered-heading ?oh))
@@ -94,6 +104,13 @@ def test_a_pattern_with_its_owner_slot_open_matches_every_ships_facts(tmp_path, 
     (w,) = warnings(out)
     assert w.startswith(f"{path}, line 4: warning: rule user-anyone-stand-on leaves the owner slot own of "
                         "(encounter ...) open")
+
+
+def test_a_query_that_tests_no_owner_reads_every_ships_facts(tmp_path, capsys):
+    _, out, (path,) = check(tmp_path, capsys, ANY_QUERY)
+    (w,) = warnings(out)
+    assert w == (f"{path}, line 2: warning: deffunction user-anyone-stopped queries every own ship's facts: "
+                 "(?e encounter) with no (eq ?e:own ...) test")
 
 
 def test_a_user_template_with_an_own_slot_is_private_to_it(tmp_path, capsys):

@@ -82,14 +82,33 @@ def _calls(node) -> list[SList]:
     return [x for x in walk(node) if x.head is not None]
 
 
-def _query_owners(q: SList, templates) -> list[tuple[str, str, str]]:
-    """(member, template, owner value) of a fact-set query's owned members, owner value from the
-    (eq ?m:slot X) tests anywhere in the query call (X a variable, ?k:slot or a constant)."""
+def _members(q: SList, templates) -> dict[str, str]:
+    """A fact-set query's owned members: variable -> template."""
     members = {}
     if len(q) > 1 and isinstance(q[1], SList):
         for m in q[1]:
             if isinstance(m, SList) and len(m) > 1 and m[1] in templates:
                 members[m[0]] = m[1]
+    return members
+
+
+def _open_members(q: SList, templates) -> list[tuple[str, str]]:
+    """(member, template) of a query's owned members whose owner slot no (eq ...) test binds: every
+    own ship's facts."""
+    bound = {m for m, _, _ in _query_owners(q, templates)}
+    return [(m, t) for m, t in _members(q, templates).items() if m not in bound]
+
+
+def _open_message(q: SList, templates) -> str | None:
+    found = _open_members(q, templates)
+    return None if not found else "queries every own ship's facts: " + ", ".join(
+        f"({m} {t}) with no (eq {m}:{templates[t][0]} ...) test" for m, t in found)
+
+
+def _query_owners(q: SList, templates) -> list[tuple[str, str, str]]:
+    """(member, template, owner value) of a fact-set query's owned members, owner value from the
+    (eq ?m:slot X) tests anywhere in the query call (X a variable, ?k:slot or a constant)."""
+    members = _members(q, templates)
     out = []
     for test in walk(q):
         if test.head not in ("eq", "=") or len(test) != 3:
@@ -184,6 +203,8 @@ def _rule_warnings(shown: str, rule: SList, src: _Source, owner_params, foreign_
                                    f"own ship's {p.template} facts"))
     for call in [c for x in rule[2:] for c in _calls(x) if c.head not in src.templates]:
         if call.head in QUERIES:
+            if _open_message(call, src.templates):
+                out.append(MindWarning(shown, call.line, "rule", name, _open_message(call, src.templates)))
             for _, tpl, value in _query_owners(call, src.templates):
                 if _VAR.fullmatch(value or "") and own is not None and value != own:
                     out.append(MindWarning(shown, call.line, "rule", name,
@@ -208,8 +229,12 @@ def check_minds(files: list[tuple[str, str]], report: set[str] | None = None) ->
     out = []
     for shown, rule in src.rules:
         out += _rule_warnings(shown, rule, src, owner_params, foreign)
+    called = {c.head for _, r in src.rules for c in _calls(r)}
+    called |= {c.head for _, f in src.functions.values() for c in _calls(f)[1:]}
     for fname, (shown, fn) in src.functions.items():
         for q in (c for c in _calls(fn) if c.head in QUERIES):
+            if fname in called and _open_message(q, src.templates):  # (Python's ood-take-orders: not called)
+                out.append(MindWarning(shown, q.line, "deffunction", fname, _open_message(q, src.templates)))
             owners = _query_owners(q, src.templates)
             if len({v for _, _, v in owners}) > 1:
                 out.append(MindWarning(shown, q.line, "deffunction", fname,
