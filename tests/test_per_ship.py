@@ -9,6 +9,8 @@ import pytest
 from conftest import ROOT, EventLog
 from oodsim.cli import main
 from oodsim.errors import UserError
+from oodsim.ood.facts import contact_frame, ship_frame
+from oodsim.ood.split import FrameSplitter
 from oodsim.sim.simulation import SimOptions, Simulation
 from oodsim.world.scenario import load_scenario
 
@@ -159,3 +161,20 @@ def test_air_entities_decide_in_one_engine_and_a_ships_fire_in_hers():
     assert len(per_ship.engine.engines["CG-52"].facts("threat")) == 2  # the two strike fighters she sees
     for name in ("x", "y", "heading", "u"):
         assert (getattr(per_ship.fleet.state, name) == getattr(shared.fleet.state, name)).all()
+
+
+def test_a_share_is_reused_only_while_it_sees_the_frames_numbers():
+    ships = ship_frame({"id": ["A", "B", "C"], "x": [0.0, 1000.0, 0.0], "y": [0.0, 0.0, 1000.0],
+                        "heading": 0.0, "speed": 10.0})
+    pairs = {"own": [0, 0, 1, 2], "other": [1, 2, 0, 0], "range": [1000.0, 1000.0, 1000.0, 1000.0],
+             "true_bearing": 0.0, "rel_bearing": 0.0, "target_angle": 0.0, "cpa": 0.0, "tcpa": 0.0}
+    contacts, splitter = contact_frame(pairs, ships), FrameSplitter()
+    first = splitter.split(ships, contacts, None, None)
+    assert [(sid, len(f[1])) for sid, f in first] == [("A", 2), ("B", 1), ("C", 1)]
+    contacts.num[2, 0] = 1500.0  # (the fused cycle rewrites its buffers in place)
+    again = splitter.split(ships, contacts, None, None)
+    assert again is first and again[1][1][1].num[0, 0] == 1500.0
+    mixed = contact_frame({**pairs, "own": [1, 0, 0, 2], "other": [0, 1, 2, 0]}, ships)
+    shares = splitter.split(ships, mixed, None, None)
+    mixed.num[0, 0] = 2500.0  # B's row: her share is a copy, so the next call must cut it again
+    assert splitter.split(ships, mixed, None, None)[1][1][1].num[0, 0] == 2500.0 != shares[1][1][1].num[0, 0]

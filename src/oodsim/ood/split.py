@@ -84,7 +84,8 @@ class FrameSplitter:
     def split(self, ships: Frame, contacts: Frame | None, shore: Frame | None,
               zones: Frame | None) -> list[tuple[str, tuple]]:
         frames = (ships, contacts, shore, zones, None if ships.ood is None else ships.ood.tobytes())
-        if len(self._last) != 5 or any(a is not b for a, b in zip(frames[:4], self._last)) \
-                or frames[4] != self._last[4]:
+        views = contacts is None or len(contacts) < 2 or bool((contacts.own[1:] >= contacts.own[:-1]).all())
+        if not views or len(self._last) != 5 or any(a is not b for a, b in zip(frames[:4], self._last)) \
+                or frames[4] != self._last[4]:  # (contacts out of own order: the shares hold copies)
             self._last, self._shares = frames, split_frames(*frames[:4])
         return self._shares
