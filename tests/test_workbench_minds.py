@@ -26,6 +26,16 @@ QUERY = '''(deffunction user-her-order-heading "The heading ?s was ordered." (?s
   =>
   (assert (intent (own ?o) (level ?*transit*) (heading (user-her-order-heading ?c)) (why "follow"))))
 '''
+ANY_QUERY = '''(deffunction user-anyone-stopped "TRUE if any ship's encounter has her stopped." ()
+  (any-factp ((?e encounter)) (< ?e:speed 0.05)))
+
+(defrule user-wait-while-anyone-stopped
+  "Slow down while any ship at all is stopped for someone."
+  (ship (id ?o) (ordered-heading ?oh))
+  (test (user-anyone-stopped))
+  =>
+  (assert (intent (own ?o) (level ?*hold*) (speed 5.0) (why "someone stopped"))))
+'''
 OPEN_OWNER = '''(defrule user-anyone-stand-on
   "Hold while any ship at all stands on."
   (ship (id ?o) (ordered-heading ?oh))
@@ -96,6 +106,13 @@ def test_a_pattern_with_its_owner_slot_open_matches_every_ships_facts(tmp_path, 
                         "(encounter ...) open")
 
 
+def test_a_query_that_tests_no_owner_reads_every_ships_facts(tmp_path, capsys):
+    _, out, (path,) = check(tmp_path, capsys, ANY_QUERY)
+    (w,) = warnings(out)
+    assert w == (f"{path}, line 2: warning: deffunction user-anyone-stopped queries every own ship's facts: "
+                 "(?e encounter) with no (eq ?e:own ...) test")
+
+
 def test_a_user_template_with_an_own_slot_is_private_to_it(tmp_path, capsys):
     _, out, (path,) = check(tmp_path, capsys, FOREIGN_WATCH)
     (w,) = warnings(out)
@@ -112,13 +129,7 @@ def test_rules_reading_own_facts_and_contacts_only_get_no_warning(tmp_path, caps
 
 # The built-in rules and functions that read another ship's facts today (docs/rules.md, "Independent
 # minds"); the rewrite of collision.clp empties it.
-BUILTIN_TODAY = {
-    ("rule", "colreg-close-quarters-blocked-stop"),  # (not (encounter (own ?c) (other ?o) ... (speed 0)))
-    ("rule", "colreg-give-way-blocked-stop-for-stopping"),  # (encounter (own ?c) (other ?o) ... (speed 0))
-    ("rule", "colreg-both-stopped-get-under-way"),  # calls the two below with the contact ?c
-    ("deffunction", "other-under-way-margin"),  # ?c's encounter, contact and ship facts
-    ("deffunction", "other-getting-under-way"),  # ?c's encounter
-}
+BUILTIN_TODAY: set = set()  # no built-in rule reads another ship's private facts (issue 18)
 
 
 @pytest.mark.parametrize("world", ["lake", "open"])
