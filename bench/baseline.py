@@ -20,7 +20,9 @@ import clips
 
 from oodsim import units
 from oodsim.dynamics.ship import step as physics_step
+from oodsim.ood.colav import ColavClock, Planner, plan_host_function
 from oodsim.ood.engine import RULES_DIR
+from oodsim.ood.facts import to_frames
 from oodsim.ood.params import DEFAULT_PARAMS, clips_global
 from oodsim.sim.fleet import Fleet
 
@@ -30,15 +32,18 @@ INPUT_TEMPLATES = ("ship", "contact")
 ACT_RANGE_YD = 12000.0
 
 
-def _engine() -> clips.Environment:
+def _engine() -> tuple[clips.Environment, Planner, ColavClock]:
+    """The rule files in a fresh environment, with the product's avoidance planner as colav-plan."""
     env = clips.Environment()
+    planner = Planner(dict(DEFAULT_PARAMS))
+    env.define_function(plan_host_function(planner), name="colav-plan")
     env.load(str(RULES / FILES[0]))
     for name, value in DEFAULT_PARAMS.items():
         env.build(f"(defglobal ?*{clips_global(name)}* = {float(value)!r})")
     for f in FILES[1:]:
         env.load(str(RULES / f))
     env.reset()
-    return env
+    return env, planner, ColavClock(DEFAULT_PARAMS["colav_replan"])
 
 
 def _contacts(fleet: Fleet):
@@ -76,7 +81,22 @@ def _contacts(fleet: Fleet):
     return out
 
 
-def _decide(env, fleet: Fleet, t: float):
+def _planner_frames(fleet: Fleet, pairs: list) -> tuple:
+    """The cycle's ships and contacts as the frames the planner reads (what the engine hands it)."""
+    s = fleet.state
+    index = {sid: i for i, sid in enumerate(fleet.ids)}
+    ships = {"id": fleet.ids, "cls": fleet.classes, "x": s.x, "y": s.y, "heading": s.heading,
+             "speed": fleet.speed_kts, "tactical_diameter": fleet.tactical_diameter}
+    cols = list(zip(*pairs)) if pairs else [()] * 12
+    contacts = {"own": [index[o] for o in cols[0]], "other": [index[o] for o in cols[1]],
+                "range": cols[2], "true_bearing": cols[3], "rel_bearing": cols[4], "target_angle": cols[5],
+                "cpa": cols[6], "tcpa": cols[7], "intercept_range": cols[8], "other_heading": cols[9],
+                "other_speed": cols[10], "other_class": cols[11]}
+    ships, contacts, _, _ = to_frames(ships, contacts)
+    return ships, contacts
+
+
+def _decide(env, planner: Planner, clock: ColavClock, fleet: Fleet, t: float):
     for name in INPUT_TEMPLATES:  # last cycle's input facts out, one by one
         for fact in list(env.find_template(name).facts()):
             fact.retract()
@@ -94,7 +114,10 @@ def _decide(env, fleet: Fleet, t: float):
             "goal-x": float(fleet.goal_x[i]), "goal-y": float(fleet.goal_y[i]),
             "goal-bearing": float(gb[i]), "goal-range": float(gr[i])})
     con_t = env.find_template("contact")
-    for (own, other, rng, tb, rb, ta, cpa, tcpa, ir, oh, osp, oc) in _contacts(fleet):
+    pairs = _contacts(fleet)
+    planner.see(*_planner_frames(fleet, pairs))
+    clock.advance(env, t)
+    for (own, other, rng, tb, rb, ta, cpa, tcpa, ir, oh, osp, oc) in pairs:
         con_t.assert_fact(**{
             "own": clips.Symbol(own), "other": clips.Symbol(other), "range": rng, "true-bearing": tb,
             "rel-bearing": rb, "target-angle": ta, "cpa": cpa, "tcpa": tcpa, "intercept-range": ir,
@@ -128,7 +151,7 @@ def run_baseline(scenario, seconds: float, physics_hz: float, decision_hz: float
 
 def _run(scenario, seconds: float, physics_hz: float, decision_hz: float) -> dict:
     fleet = Fleet.from_specs(scenario.entities)
-    env = _engine()
+    env, planner, clock = _engine()
     index = {sid: i for i, sid in enumerate(fleet.ids)}
     dt = 1.0 / physics_hz
     every = int(round(physics_hz / decision_hz))
@@ -137,7 +160,7 @@ def _run(scenario, seconds: float, physics_hz: float, decision_hz: float) -> dic
     start = time.perf_counter()
     for k in range(steps):
         if k % every == 0:
-            for ship, hdg, spd in _decide(env, fleet, k * dt):
+            for ship, hdg, spd in _decide(env, planner, clock, fleet, k * dt):
                 fleet.order(index[ship], hdg if hdg >= 0 else None, spd if spd >= 0 else None)
             decisions += len(fleet)
         physics_step(fleet.state, fleet.params, dt)

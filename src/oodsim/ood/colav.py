@@ -358,3 +358,40 @@ def why_plan(c: Choice, roles: dict[str, str], situations: dict[str, str]) -> st
         beat += f" and the best the other way, {c.other_side}"
     return (f"{sit} → plan: {man}, steer {c.course:03.0f} at {c.speed:.1f} kt, {near}{shore} "
             f"(cost {c.cost:.2f}); beat {beat}")
+
+
+def plan_host_function(planner: Planner):
+    """The CLIPS host function colav-plan over `planner`: called as
+    (colav-plan own course speed last-offset last-factor [other role situation]...), it returns
+    (course speed offset factor why) of own ship's best manoeuvre."""
+
+    def colav_plan(own, course, speed, last_offset, last_factor, *roles):
+        pairs = {str(roles[k]): str(roles[k + 1]) for k in range(0, len(roles) - 2, 3)}
+        situations = {str(roles[k]): str(roles[k + 2]) for k in range(0, len(roles) - 2, 3)}
+        choice = planner.choose(str(own), float(course), float(speed), pairs, float(last_offset),
+                                float(last_factor))
+        if choice is None:
+            return [float(course), float(speed), 0.0, 1.0, "no picture of own ship: hold course and speed"]
+        return [choice.course, choice.speed, choice.offset, choice.factor, why_plan(choice, pairs, situations)]
+
+    return colav_plan
+
+
+class ColavClock:
+    """The colav-clock fact: tick = t // replan seconds; each new tick makes every avoidance plan again."""
+
+    def __init__(self, replan_s: float):
+        self.replan_s = float(replan_s)
+        self.tick = None  # as last written
+
+    def advance(self, env, t: float) -> None:
+        tick = int(t // self.replan_s)
+        if tick == self.tick:
+            return
+        tpl = env.find_template("colav-clock")
+        for fact in tpl.facts():
+            fact.modify_slots(tick=tick)
+            break
+        else:
+            tpl.assert_fact(tick=tick)
+        self.tick = tick

@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import UserError
 from .facts import (ALL_ROWS, BOX, CONTACT, DECK, HELO, MISSILE, SHIP, SHORE, THREAT, ZONE, Frame, Layout,
                     carry_rows, changed_cells, changed_cells4, keyed_frame, match_sorted, to_frames)
-from .colav import Planner, why_plan
+from .colav import ColavClock, Planner, plan_host_function
 from .native import FactWriter, PairReader
 from .params import clips_global, merge_params, merge_range_resolution, merge_resolution
 from .quiet import READ_BACK, QuietContacts, soundness
@@ -527,8 +527,8 @@ class OODEngine:
         self.rule_files: dict[str, str] = {}  # rule name -> file that (last) defined it
         self.loaded_files: list[str] = []
         self.planner = Planner(self.params, chart)  # colav-plan, the avoidance core (ood/colav.py)
-        self.env.define_function(self._colav_plan, name="colav-plan")
-        self._tick = None  # colav-clock's tick as last written
+        self.env.define_function(plan_host_function(self.planner), name="colav-plan")
+        self._clock = ColavClock(self.params["colav_replan"])
         self._load(RULES_DIR / TEMPLATE_FILE, TEMPLATE_FILE)
         for name, value in self.params.items():
             self.env.build(f"(defglobal ?*{clips_global(name)}* = {value!r})")
@@ -697,9 +697,9 @@ class OODEngine:
             self._tune_unread_positions()
             self._tune_quiet_contacts()
         self._set_now(float(t))
-        self._advance_clock(float(t))
         ships, contacts, shore, zones = to_frames(ships, contacts, shore, zones)
         written = self._sync(ships, contacts, shore, zones)
+        self._clock.advance(self.env, float(t))
         if boxes is not None or helos is not None or decks is not None or missiles is not None \
                 or threats is not None or self._air_facts:
             written += sum(table.sync(keyed_frame(table.layout, data)) for table, data in (
@@ -794,29 +794,6 @@ class OODEngine:
                 raise UserError("the rules no longer define ?*now* (templates.clp)")
         self._val.floatValue = _lib.CreateFloat(self._cenv, t)
         _lib.DefglobalSetValue(ptr, self._val)
-
-    def _advance_clock(self, t: float) -> None:
-        """colav-clock's tick = t // colav-replan: a new tick makes every avoidance plan again."""
-        tick = int(t // self.params["colav_replan"])
-        if tick == self._tick:
-            return
-        tpl = self.env.find_template("colav-clock")
-        for fact in tpl.facts():
-            fact.modify_slots(tick=tick)
-            break
-        else:
-            tpl.assert_fact(tick=tick)
-        self._tick = tick
-
-    def _colav_plan(self, own, course, speed, last_offset, last_factor, *roles):
-        """The host function colav-plan: (course speed offset factor why) of own ship's best manoeuvre."""
-        pairs = {str(roles[k]): str(roles[k + 1]) for k in range(0, len(roles) - 2, 3)}
-        situations = {str(roles[k]): str(roles[k + 2]) for k in range(0, len(roles) - 2, 3)}
-        choice = self.planner.choose(str(own), float(course), float(speed), pairs,
-                                     float(last_offset), float(last_factor))
-        if choice is None:
-            return [float(course), float(speed), 0.0, 1.0, "no picture of own ship: hold course and speed"]
-        return [choice.course, choice.speed, choice.offset, choice.factor, why_plan(choice, pairs, situations)]
 
     def _has_facts(self, template: bytes) -> bool:
         """Any fact of this template (one C lookup, one C call)?"""
@@ -935,7 +912,7 @@ class OODEngine:
         """Back to the loaded rules with no facts and no memory."""
         self._touched = True
         self._last_contacts = None
-        self._tick = None
+        self._clock.tick = None
         self.env.reset()
         for tbl in self._tables:
             tbl.forget()

@@ -247,6 +247,7 @@
   (colav-clock (tick ?k))
   (encounter (own ?o) (action steer) (state active))
   (not (plan (own ?o) (tick ?k)))
+  (not (encounter (own ?o) (action steer) (state active) (alter ?f&:(<> ?f 0.0))))
   =>
   (bind ?last (plan-last ?o))
   (do-for-all-facts ((?p plan)) (eq ?p:own ?o) (retract ?p))
@@ -279,6 +280,18 @@
   =>
   (assert (intent (own ?o) (level ?*collision*) (heading ?c) (speed ?s)
                   (rules (add-rule ?r colreg-avoid-steer)) (why ?w))))
+
+(defrule colreg-fixed-steer
+  "An encounter whose classifier fixed its own alteration (alter not 0: a user rule's, say) is
+   steered as given -- its course and speed -- and colav-plan leaves that ship's encounters alone."
+  (declare (salience ?*collision*))
+  (logical (encounter (own ?o) (action steer) (state active) (alter ?f&:(<> ?f 0.0)) (course ?c)
+                      (speed ?s) (situation ?sit) (other ?x) (role ?ro) (intent ?i) (rules $?r)))
+  =>
+  (assert (intent (own ?o) (level ?*collision*) (heading ?c) (speed ?s)
+                  (rules (add-rule ?r colreg-fixed-steer))
+                  (why (str-cat ?sit ": " ?x " (" ?ro ") → " ?i ": steer " (fmt-deg ?c) " at " (fmt-kt ?s)
+                             " kt, the classifier's fixed alteration of " ?f "°")))))
 
 ;;; ---------------------------------------------------------------- end of an encounter
 (deffunction resume-clears "TRUE if own ship steering ?h at ?s kt (the course she would resume)

@@ -173,10 +173,9 @@
   (slot why (type STRING) (default ""))      ; the situation, the manoeuvre and what it beat
   (multislot rules (type SYMBOL)))
 
-(deftemplate colav-clock "Python advances the tick every colav-replan seconds: the plans are made again."
+(deftemplate colav-clock "Python asserts it in the first decision cycle and advances the tick every colav-replan
+  seconds: the plans are made again."
   (slot tick (type INTEGER) (default 0)))
-
-(deffacts colav-clock-start (colav-clock (tick 0)))
 
 (deftemplate resume "After an encounter: go back to this course and speed (or the goal)."
   (slot own (type SYMBOL))
