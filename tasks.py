@@ -4,6 +4,15 @@
 Creates `.venv` (Python >= 3.11), installs oodsim with its test extras when pyproject.toml changed
 (re-runs are fast), installs the Debian packages the tests need (tshark for DIS checks, chromium
 for the browser tests) when run as root and they are missing, then runs the demo or the suite.
+
+`python3 tasks.py test [--fast] [--serial] [PYTEST ARGS]`:
+  lints with `ruff check`, then runs pytest in two passes: everything not marked `realtime` on all
+  cores (pytest-xdist, `-n auto --dist loadgroup`), then the `realtime` tests (paced by the wall
+  clock) in one process, so no other test competes with them for the CPU.
+  --fast    the developer loop: leave out the `slow`, `needs_tshark`, `needs_chromium` and
+            `realtime` tests (markers in pyproject.toml); no Debian packages needed.
+  --serial  one pytest process, no xdist (as before; slower).
+Exit code non-zero when ruff finds anything, any pass fails, or no test ran at all (pytest's 5).
 """
 
 from __future__ import annotations
@@ -61,9 +70,59 @@ def demo(extra):
     print(f"demo plot: {out / 'tracks.png'}   decisions: oodsim why {out}")
 
 
+FAST_DESELECT = "not slow and not needs_tshark and not needs_chromium and not realtime"
+NO_TESTS = 5  # pytest's exit code when nothing was collected or everything was deselected
+
+
+def lint():
+    print("+ ruff check", flush=True)
+    return subprocess.run([str(VENV / "bin" / "ruff"), "check", "."], cwd=ROOT).returncode
+
+
+def split_marker_expr(extra):
+    """(the user's -m expression or None, the other arguments), so ours can be and-ed with it."""
+    user, rest, args = None, [], iter(extra)
+    for a in args:
+        if a == "-m":
+            user = next(args, "")
+        elif a.startswith("-m") and not a.startswith("--"):
+            user = a[2:].lstrip("=")
+        else:
+            rest.append(a)
+    return user, rest
+
+
+def pytest_pass(marks, args, parallel):
+    user, rest = split_marker_expr(args)
+    expr = " and ".join(f"({m})" for m in (user, marks) if m)
+    xdist = ["-n", "auto", "--dist", "loadgroup"] if parallel and not any(
+        a == "-n" or a.startswith(("-n", "--numprocesses", "--dist")) or a == "no:xdist" for a in rest) else []
+    cmd = [str(PY), "-m", "pytest", *xdist, *(["-m", expr] if expr else []), *rest]
+    print("+", " ".join(cmd), flush=True)
+    return subprocess.run(cmd, cwd=ROOT).returncode
+
+
 def test(extra):
-    ensure_debian_packages()
-    return subprocess.run([str(PY), "-m", "pytest", *extra], cwd=ROOT).returncode
+    fast = "--fast" in extra
+    serial = "--serial" in extra
+    extra = [a for a in extra if a not in ("--fast", "--serial")]
+    if not fast:
+        ensure_debian_packages()
+    lint_rc = lint()
+    if serial:
+        codes = [pytest_pass(FAST_DESELECT if fast else None, extra, parallel=False)]
+    elif fast:
+        codes = [pytest_pass(FAST_DESELECT, extra, parallel=True)]
+    else:
+        codes = [pytest_pass("not realtime", extra, parallel=True),
+                 pytest_pass("realtime", extra, parallel=False)]
+    if all(c == NO_TESTS for c in codes):
+        print("no test ran", flush=True)
+        return NO_TESTS
+    failed = [c for c in codes if c not in (0, NO_TESTS)]
+    if lint_rc:
+        print("ruff check found problems (see above)", flush=True)
+    return failed[0] if failed else (1 if lint_rc else 0)
 
 
 def main():

@@ -124,8 +124,8 @@ def main(argv=None) -> dict:
                 "p90_first_pass_miss_yd": float(np.percentile(fp, 90)),
             })
     wall = time.perf_counter() - t0
-    print(f"| geometry | law | first-pass hits | hits (incl. re-attack) | median time to intercept (s) "
-          f"| median first-pass miss (yd) | 90th pct miss (yd) |")
+    print("| geometry | law | first-pass hits | hits (incl. re-attack) | median time to intercept (s) "
+          "| median first-pass miss (yd) | 90th pct miss (yd) |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
         tti = "-" if r["median_time_to_intercept_s"] is None else f"{r['median_time_to_intercept_s']:.1f}"

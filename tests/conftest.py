@@ -1,4 +1,14 @@
-"""Shared fixtures."""
+"""Shared fixtures, and the marker rules keyed on them.
+
+Markers (registered in pyproject.toml; `python3 tasks.py test --fast` leaves out all four):
+  slow            more than ~3 s on the 2-core machine; every test that starts oodsim in its own process
+                  (the `oodsim_cmd` and `run_summary` fixtures) gets it here, others carry it themselves
+  needs_tshark    drives Debian's tshark (module-level `pytestmark` in test_dis_tshark.py)
+  needs_chromium  drives Debian's Chromium through Playwright (test_viewer_browser.py)
+  realtime        paced by the wall clock; `tasks.py test` runs these after the parallel pass, in one
+                  process, so no other test competes with them for the CPU; the `lake_server` fixture
+                  (a live viewer server) gives it here
+"""
 
 import sys
 from pathlib import Path
@@ -6,6 +16,15 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+MARKS_BY_FIXTURE = {"oodsim_cmd": "slow", "run_summary": "slow", "lake_server": "realtime"}
+
+
+@pytest.hookimpl(tryfirst=True)  # before `-m` deselects
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        for mark in sorted({m for f, m in MARKS_BY_FIXTURE.items() if f in item.fixturenames}):
+            item.add_marker(mark)
 
 
 @pytest.fixture

@@ -56,6 +56,7 @@ def run(scenario, fused: bool, seconds: float):
     return sim, events
 
 
+@pytest.mark.slow
 def test_a_fused_lake_run_is_the_general_run():
     sc = load_scenario("lake", seed=5)
     a, ea = run(sc, True, 900.0)
@@ -67,6 +68,7 @@ def test_a_fused_lake_run_is_the_general_run():
     assert dataclasses.asdict(a.stats) | {"wall_seconds": 0} == dataclasses.asdict(b.stats) | {"wall_seconds": 0}
 
 
+@pytest.mark.slow
 def test_fused_incidents_are_the_general_ones():
     """Two ships that never act, steaming into each other and then onto the shore."""
     sc = load_scenario("lake", seed=2)

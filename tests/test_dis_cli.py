@@ -39,6 +39,8 @@ def feed_while_running(proc, port, garbage=True):
     junk.close()
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_listen_reports_entities_and_drops():
     """listen --duration: a table, then one JSON line with the entities heard and the drop counters."""
     port = free_port()
@@ -57,6 +59,8 @@ def test_listen_reports_entities_and_drops():
     assert any("CG-52" in ln for ln in lines[:-1])  # the table
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_record_then_replay_keeps_bytes_and_timing(tmp_path):
     """record writes what it hears to a pcap; replay --rate 2 sends the same bytes at half the intervals."""
     port = free_port()
@@ -110,6 +114,7 @@ def test_bad_input_is_one_line_and_exit_2(args, needle, capsys):
     assert len(lines) == 1 and lines[0].startswith("oodsim: error:") and needle in lines[0], lines
 
 
+@pytest.mark.realtime
 def test_run_with_dis_bundle_packs_pdus_into_one_datagram(tmp_path):
     """oodsim run --dis --dis-bundle 1440: both ships' first Entity State PDUs leave in one datagram."""
     port = free_port()

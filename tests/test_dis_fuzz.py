@@ -6,6 +6,7 @@ import struct
 import time
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -79,6 +80,7 @@ def mutants(rng, base, n):
         yield bytes(b)
 
 
+@pytest.mark.slow
 def test_receiver_survives_100k_hostile_datagrams():
     """Every datagram is either applied or counted under a drop reason; tracks stay finite.  (Its speed
     is bench/bench_dis.py's business, not a test's.)"""
@@ -130,6 +132,7 @@ def test_any_bytes_decode_or_raise_decode_error(data):
         assert exc.reason in DROP_REASONS
 
 
+@pytest.mark.slow
 @settings(max_examples=3000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pdu_type=st.sampled_from([1, 2, 3]), body=st.binary(min_size=84, max_size=140), exercise=st.integers(0, 255))
 def test_well_framed_garbage_never_raises(pdu_type, body, exercise):

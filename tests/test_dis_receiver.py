@@ -145,6 +145,8 @@ def test_fire_target_can_be_a_remote_entity():
             assert fire.target_id == enemy.entity_id("AIR-1") == EntityId(2, 50, 1)
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_two_processes_see_each_others_ships_not_their_own():
     """Two processes, each a DisLink owning one ship on a head-on course: each sees exactly the other's."""
     import subprocess

@@ -194,6 +194,7 @@ def test_publisher_send_check_matches_the_annex_e_reference():
     assert 0 < due_total < 29 * n  # some due, not all
 
 
+@pytest.mark.slow
 def test_remote_ships_join_the_picture_and_the_contact_facts_as_their_tracks_change():
     """While the receiver's tracks stay the same the picture keeps its id list (the fact tables need no
     re-key); a ship whose track appears is in the next cycle's picture, contacts and CLIPS facts."""

@@ -17,6 +17,8 @@ from oodsim import geo
 from oodsim.dis import enums, pcap
 from oodsim.dis.publisher import Publisher
 
+pytestmark = pytest.mark.needs_tshark
+
 FRAME = geo.Frame(36.6, -121.9)
 IDS = ["CG-52", "CV-63", "AOR-1", "HELO-1", "AIR-1"]
 CLASSES = ["CG", "CV", "AOR", "HELO", "AIR"]

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 DATA = Path(__file__).parent / "data"
+pytestmark = pytest.mark.realtime  # both processes paced with --realtime --rate 20
 
 
 def _run_pair(oodsim_cmd, tmp_path, loss):

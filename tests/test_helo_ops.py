@@ -87,6 +87,7 @@ def run(sc, seconds, log, until=None):
 LAND = '[[command]]\nt = 0.0\nentity = "HELO-1"\norder = "land"\non = "CV-63"\n'
 
 
+@pytest.mark.slow
 def test_lands_within_bounded_time_and_stays_in_the_deck_footprint_while_the_carrier_turns(tmp_path):
     sc = scenario(tmp_path, (-1500.0, -2500.0), 45.0, LAND)
     log = Log()
@@ -134,6 +135,7 @@ def test_wrong_heading_approach_goes_around_then_lands(tmp_path):
     assert riding and abs((hh - sh + 180) % 360 - 180) <= 15.0
 
 
+@pytest.mark.slow
 def test_launch_climbs_to_preset_values_then_hover_over_the_cruiser(tmp_path):
     cmds = LAND + '[[command]]\nt = 300.0\nentity = "HELO-1"\norder = "launch"\n' \
         '[[command]]\nt = 420.0\nentity = "HELO-1"\norder = "hover"\non = "CG-52"\n'

@@ -4,7 +4,6 @@ Lake tests cover the page, panels, pause and the 3-D toggle; box tests (helicopt
 built-in `box` scenario without its scripted [[command]] entries, so only the page's buttons act.
 """
 
-import json
 import time
 from pathlib import Path
 
@@ -15,6 +14,8 @@ from oodsim.sim.simulation import Simulation
 from oodsim.viewer.server import ViewerServer
 from oodsim.viewer.sources import LiveSource
 from oodsim.world.scenario import load_scenario
+
+pytestmark = [pytest.mark.needs_chromium, pytest.mark.realtime]  # a live paced simulation in the page
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",

@@ -253,6 +253,7 @@ def test_server_binds_loopback_by_default():
 
 
 # ----------------------------------------------------------------------------------- replay
+@pytest.mark.realtime
 def test_replay_plays_a_finished_run_and_seeks(tmp_path):
     from oodsim.cli import main
 
@@ -284,6 +285,7 @@ def test_replay_plays_a_finished_run_and_seeks(tmp_path):
 
 
 # ----------------------------------------------------------------------------------- DIS
+@pytest.mark.realtime
 def test_dis_view_shows_entities_heard_on_the_exercise():
     from oodsim import geo
     from oodsim.dis.publisher import Publisher
@@ -316,11 +318,13 @@ def test_dis_view_shows_entities_heard_on_the_exercise():
     (["serve"], "give a SCENARIO"), (["serve", "lake", "--rate", "0"], "--rate"),
     (["serve", "--replay", "/nonexistent/run"], "not a run folder"), (["serve", "nosuch"], "unknown scenario"),
     (["serve", "lake", "--port", "70000"], "--port")])
+@pytest.mark.slow
 def test_serve_bad_input_is_one_line_and_exit_2(argv, words):
     p = subprocess.run([sys.executable, "-m", "oodsim.cli", *argv], capture_output=True, text=True, timeout=60)
     assert p.returncode == 2 and words in p.stderr and len(p.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_serve_with_a_broken_rule_file_exits_2_naming_file_and_line(tmp_path):
     bad = tmp_path / "broken.clp"
     bad.write_text('(defrule fine (ship (id ?i)) => )\n\n(defrule broken\n  (ship (idd ?x))\n  =>)\n')
@@ -373,6 +377,8 @@ def test_core_never_imports_the_viewer():
     assert offenders == []
 
 
+@pytest.mark.slow
+@pytest.mark.realtime
 def test_oodsim_serve_console_script_serves_and_stops_on_ctrl_c():
     """The installed `oodsim serve lake` listens on loopback, answers /api/world, exits 0 on SIGINT."""
     import shutil

@@ -166,7 +166,7 @@ def write_mc_report(out: Path, results, totals: dict, command: str) -> Path:
 def write_imazu_report(out: Path, rows, results, totals: dict, command: str) -> Path:
     """report.md for `oodsim eval imazu`: the case table, the grid, the COLREG scores."""
     out = Path(out)
-    lines = [f"# oodsim eval: Imazu cases", "", f"`{command}`", "", f"Run {machine()}.", "",
+    lines = ["# oodsim eval: Imazu cases", "", f"`{command}`", "", f"Run {machine()}.", "",
              f"{totals['passed']} of {len(rows)} cases pass (own ship ≥ 1,000 yd from every target, first course "
              "change as required, goal reached, no collision).", "",
              "| case | targets (situation at start: rel. bearing / target angle) | min distance, yd (target, t s) "

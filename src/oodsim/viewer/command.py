@@ -52,7 +52,7 @@ def _positive(name: str, v: float) -> None:
 def build_source(args):
     """The Source the arguments ask for (every input error is a UserError before anything listens)."""
     from .protocol import RATE_RANGE
-    from .sources import DisSource, LiveSource, ReplaySource
+    from .sources import LiveSource, ReplaySource
 
     for name in ("--frame-hz", "--decision-hz", "--physics-hz"):
         _positive(name, getattr(args, name[2:].replace("-", "_")))

@@ -21,7 +21,6 @@ import numpy as np
 from ..errors import UserError
 from ..geo import Frame
 from ..sensing import geometry as _geometry
-from ..units import m_to_yd, yd_to_m
 
 XY_TOLERANCE_YD = 5.0  # allowed disagreement between xy_yd and lon/lat
 KINDS = ("shore", "island", "zone", "beacon")
