@@ -135,6 +135,7 @@ def test_guidance_intercepts_inside_the_lethal_radius(target, guidance):
     assert hit and 5.0 < t_int < 80.0 and m.phase[0] == missile.GUIDED
 
 
+@pytest.mark.slow
 def test_pn_beats_tail_chase_against_a_crossing_target():
     _, t_pn, miss_pn, _ = engage(CROSSING, pn)
     _, t_tc, miss_tc, _ = engage(CROSSING, tail)

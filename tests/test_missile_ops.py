@@ -145,6 +145,7 @@ def test_two_shots_give_two_impacts_and_the_cruiser_fires_again(tmp_path):
     assert sim.summary()["impacts"] == 2 and sim.summary()["launches"] == 2
 
 
+@pytest.mark.slow
 def test_a_target_out_of_reach_gives_a_miss(tmp_path):
     # 60 nmi out and running away at 800 kt: 145 s at Mach 3.5 does not catch it
     sc = scenario(tmp_path, [(0.0, 121500.0, 300.0, 0.0, 800.0)], [(1.0, "AIR-1")])

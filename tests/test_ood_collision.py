@@ -176,6 +176,7 @@ def test_equal_threats_do_not_flip_flop():
         assert eng.decide(0.1 * k, s, c) == []
 
 
+@pytest.mark.slow
 def test_give_way_keeps_the_avoiding_course_while_resuming_would_recreate_the_risk():
     # A (goal far ahead, 15 kt) overtakes B (7 kt) who is on her goal line; A keeps clear on her
     # starboard side.  Past the CPA on the avoiding course, heading back for the goal would cross

@@ -12,6 +12,7 @@ def as_set(pairs):
     return {(min(i, j), max(i, j)) for i, j in pairs.tolist()}
 
 
+@pytest.mark.slow
 def test_same_pairs_as_a_fresh_search_while_ships_move_and_fewer_searches():
     rng = np.random.default_rng(7)
     n, radius = 400, 3000.0

@@ -147,6 +147,7 @@ def ref_crosses(p, q):
     return False
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.tuples(st.floats(-12000, 12000), st.floats(-9000, 9000), st.floats(0, 359.99),
                           st.floats(0, 15000)), min_size=1, max_size=8))
