@@ -405,3 +405,26 @@ def _outcome(s, min_sep):
     end = max(float(r["t"]) for r in rows)
     last = {r["id"]: float(r["speed"]) for r in rows if float(r["t"]) == end}
     assert last and all(v > 1.0 for v in last.values()), (end, last)
+
+
+@pytest.mark.parametrize("b_heading, clears", [(270.0, True), (250.0, False)])
+def test_encounter_ends_short_of_the_cpa_only_when_the_other_holds_her_course(b_heading, clears):
+    # A gives way to B crossing from starboard (B heading 270 when it begins).  Later, short of the
+    # CPA (TCPA > 0), A's avoiding course 030 has no risk and her base course 000 would pass B
+    # ~4,900 yd off: if B still steers 270 the prediction stands and A resumes (a ship that ends up
+    # running beside the other does not keep her avoiding course for ever); if B has turned 20 deg she
+    # may be manoeuvring, and A keeps clear until past the CPA.
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, 6000], [0, 6000], [0, 270], [15, 15], ood=[True, False])
+    assert eng.decide(0.0, s, contacts(s))[0].rules[0] == "colreg-crossing-starboard-give-way"
+    s2 = ships(["A", "B"], [0, -2000], [0, 5000], [30, b_heading], [15, 15], ood=[True, False])
+    s2["ordered_heading"][0] = 30.0
+    c = contacts(s2)
+    assert c["tcpa"][0] > 0 and c["cpa"][0] > DEFAULT_PARAMS["cpa_risk"]
+    r = by_ship(eng.decide(1.0, s2, c))
+    active = [f for f in eng.facts("encounter") if "(own A)" in f and "(state active)" in f]
+    if clears:
+        assert not active and r["A"].heading == pytest.approx(0.0, abs=0.1)
+        assert r["A"].why.startswith("clear of B: resume course 000")
+    else:
+        assert active and "A" not in r

@@ -64,12 +64,12 @@
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
   (not (encounter (own ?o) (other ?c)))
-  (contact (own ?o) (other ?c) (rel-bearing ?rb) (target-angle ?ta))
+  (contact (own ?o) (other ?c) (rel-bearing ?rb) (target-angle ?ta) (other-heading ?xh) (other-speed ?xs))
   (test (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   =>
   (assert (encounter (own ?o) (other ?c) (situation meeting) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os)
                      (course ?oh) (since ?*now*) (acted ?*now*)
                      (intent "alter to starboard") (aim "to pass port to port")
                      (rules colreg-meeting-detect))))
@@ -80,12 +80,12 @@
   (declare (salience ?*assess*))
   (risk (own ?o) (other ?c))
   (not (encounter (own ?o) (other ?c)))
-  (contact (own ?o) (other ?c) (target-angle ?ta))
+  (contact (own ?o) (other ?c) (target-angle ?ta) (other-heading ?xh) (other-speed ?xs))
   (test (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   =>
   (assert (encounter (own ?o) (other ?c) (situation overtaking) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os)
                      (course ?oh) (since ?*now*) (acted ?*now*)
                      (intent "overtaking, keep clear") (aim "to pass on her starboard side")
                      (rules colreg-overtaking-detect))))
@@ -112,7 +112,7 @@
   (risk (own ?o) (other ?c))
   (not (encounter (own ?o) (other ?c)))
   (contact (own ?o) (other ?c) (intercept-range ?ir&:(< ?ir ?*no-intercept*))
-           (rel-bearing ?rb) (target-angle ?ta))
+           (rel-bearing ?rb) (target-angle ?ta) (other-heading ?xh) (other-speed ?xs))
   (test (and (in-sector ?rb 0.0 ?*stern-sector*) (not (in-sector ?ta ?*stern-sector* (- 360.0 ?*stern-sector*)))))
   (test (not (and (near-ahead ?rb ?*meet-sector*) (near-ahead ?ta ?*meet-sector*))))
   (test (< ?rb ?*stern-sector*))
@@ -120,7 +120,7 @@
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   =>
   (assert (encounter (own ?o) (other ?c) (situation crossing) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os)
                      (course ?oh) (since ?*now*) (acted ?*now*)
                      (intent "give way") (aim "to pass astern")
                      (rules colreg-crossing-starboard-give-way))))
@@ -168,11 +168,12 @@
   (declare (salience (- ?*assess* 10)))
   (risk (own ?o) (other ?c))
   (not (encounter (own ?o) (other ?c)))
-  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*)))
+  (contact (own ?o) (other ?c) (cpa ?cpa&:(< ?cpa ?*cpa-danger*)) (tcpa ?tc&:(< ?tc ?*tcpa-danger*))
+           (other-heading ?xh) (other-speed ?xs))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   =>
   (assert (encounter (own ?o) (other ?c) (situation close-quarters) (role give-way) (action steer)
-                     (base-heading ?oh) (base-speed ?os) (speed ?os) (course ?oh) (since ?*now*)
+                     (base-heading ?oh) (base-speed ?os) (other-heading ?xh) (other-speed ?xs) (speed ?os) (course ?oh) (since ?*now*)
                      (acted ?*now*) (intent "close quarters, best action") (aim "")
                      (rules colreg-close-quarters-detect))))
 
@@ -303,10 +304,10 @@
 (defrule colreg-encounter-past-clear
   "Past CPA or no longer closing (TCPA <= 0), and the course she would resume (the goal bearing,
    else the base course, at the base speed) passes the other at least clear-range off or opens
-   from her: the encounter is over.  Until then a ship that has
-   manoeuvred keeps clear (Rules 8 d, 16: keep well clear until finally past and clear) instead of
-   turning back into the situation.  A stand-on vessel still holding is clear as soon as the CPA
-   is past: keeping clear of her course and speed is the other's duty (Rule 17 d)."
+   from her: the encounter is over.  Until then a ship that has manoeuvred keeps clear (Rules 8 d,
+   16: keep well clear until finally past and clear) instead of turning back into the situation.
+   A stand-on vessel still holding is clear as soon as the CPA is past: keeping clear of her course
+   and speed is the other's duty (Rule 17 d)."
   (declare (salience (+ ?*assess* 10)))
   ?e <- (encounter (own ?o) (other ?c) (state active) (action ?act) (base-heading ?bh) (base-speed ?bs))
   (contact (own ?o) (other ?c) (tcpa ?tc&:(<= ?tc 0.0)) (range ?r)
@@ -314,6 +315,24 @@
   (ship (id ?o) (has-goal ?g) (goal-bearing ?gb))
   (test (or (eq ?act hold)
             (resume-clears ?r ?tb ?xh ?xs (if (eq ?g yes) then ?gb else ?bh) ?bs)))
+  =>
+  (modify ?e (state clear)))
+
+(defrule colreg-encounter-resume-clear
+  "Still short of the CPA, but the other holds the course she had when it began (within
+   not-acting-turn: she is not manoeuvring, so the prediction stands) and neither own ship's present
+   course (no risk flag) nor the one she would resume (clear-range off, or opening) leaves a risk of
+   collision: the encounter she manoeuvred for is over -- a ship that ends up running beside the
+   other does not keep her avoiding course for ever."
+  (declare (salience (+ ?*assess* 10)))
+  ?e <- (encounter (own ?o) (other ?c) (state active) (action steer) (base-heading ?bh) (base-speed ?bs)
+                   (other-heading ?xh0))
+  (not (risk (own ?o) (other ?c)))
+  (contact (own ?o) (other ?c) (tcpa ?tc&:(> ?tc 0.0)) (range ?r)
+           (true-bearing ?tb) (other-heading ?xh&:(< (abs (angle-diff ?xh ?xh0)) ?*not-acting-turn*))
+           (other-speed ?xs))
+  (ship (id ?o) (has-goal ?g) (goal-bearing ?gb))
+  (test (resume-clears ?r ?tb ?xh ?xs (if (eq ?g yes) then ?gb else ?bh) ?bs))
   =>
   (modify ?e (state clear)))
 

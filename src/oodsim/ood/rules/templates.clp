@@ -150,7 +150,7 @@
   (slot action (type SYMBOL) (allowed-symbols steer hold))  ; hold = stand on
   (slot base-heading (type FLOAT))            ; deg true: ordered heading when it began
   (slot base-speed (type FLOAT))              ; kt: ordered speed when it began
-  (slot other-heading (type FLOAT) (default 0.0)) ; deg true: the other's heading when it began
+  (slot other-heading (type FLOAT) (default 0.0)) ; deg true: the other's heading when it began (every classifier sets it)
   (slot other-speed (type FLOAT) (default 0.0))   ; kt: the other's speed when it began
   (slot course (type FLOAT))                  ; deg true: the avoiding course
   (slot speed (type FLOAT))                   ; kt: the avoiding speed
