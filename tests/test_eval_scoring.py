@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from oodsim.evaluate.colreg import named_vessel, score_encounters, tally
-from oodsim.evaluate.tracks import classify, episodes, near_misses, tracks_from_rows
+from oodsim.evaluate.tracks import classify, episodes, long_stops, longest_stop_s, near_misses, tracks_from_rows
 from oodsim.units import heading_vector, kts_to_yds, norm180
 
 SPEED = 15.0
@@ -53,6 +53,20 @@ def test_near_miss_counter_counts_two_episodes_of_one_pair():
     assert len(found) == 2
     assert {(m["a"], m["b"]) for m in found} == {("A", "B")}
     assert [round(m["min_range_yd"]) for m in found] == [300, 200]
+
+
+def test_long_stops_are_ten_minutes_under_one_knot_of_the_ships_asked_about():
+    rows = []
+    for k in range(2000):  # A: 15 kt, stopped 300-1000 s (700 s), under way, 0.5 kt 1500-1590 s;
+        t = float(k)       # B: dead in the water all run (not an OOD ship: not asked about)
+        a = 0.0 if 300 <= k < 1000 else (0.5 if 1500 <= k < 1590 else 15.0)
+        rows.append((t, "A", "CG", 0.0, 0.0, 0.0, a))
+        rows.append((t, "B", "CV", 9000.0, 0.0, 0.0, 0.0))
+    tr = tracks_from_rows(rows)
+    stops = long_stops(tr, ["A"], 1.0, 600.0)
+    assert [(s["id"], s["t_start"], s["t_end"]) for s in stops] == [("A", 300.0, 999.0)]
+    assert longest_stop_s(tr, ["A"]) == 699.0
+    assert long_stops(tr, ["A"], 1.0, 700.0) == [] and len(long_stops(tr, ["A", "B"], 1.0, 600.0)) == 2
 
 
 @pytest.mark.parametrize("rel_ab, rel_ba, expected", [

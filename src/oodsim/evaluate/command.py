@@ -111,6 +111,8 @@ def mc_totals(name: str, results, failed, hours: float, wall: float, processes: 
         "collisions": sum(r["summary"]["collisions"] for r in results),
         "groundings": sum(r["summary"]["groundings"] for r in results),
         "near_misses": sum(len(r["near_misses"]) for r in results),
+        "long_stops": sum(len(r["long_stops"]) for r in results),
+        "longest_stop_s": max((r["longest_stop_s"] for r in results), default=0.0),
         "min_separation_yd": min(seps) if seps else None,
         "encounters": len(encounters),
         "min_closest_approach_yd": min((e["closest_yd"] for e in encounters), default=None),

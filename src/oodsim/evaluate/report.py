@@ -145,19 +145,22 @@ def write_mc_report(out: Path, results, totals: dict, command: str, sections: li
     plots = plot_separation(results, out)
     lines = [f"# oodsim eval: {totals['scenario']}", "", f"`{command}`", "", f"Run {machine()}.", "",
              "| runs | simulated h per run | ship-hours | collisions | groundings | near misses (< 500 yd) "
-             "| min separation, yd | encounters | wall s |", "|---|---|---|---|---|---|---|---|---|",
+             "| min separation, yd | stops of 10 min or more (< 1 kt) | longest stop, s | encounters | wall s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|",
              f"| {totals['runs']} | {totals['hours']:g} | {totals['ship_hours']:.2f} | {totals['collisions']} | "
              f"{totals['groundings']} | {totals['near_misses']} | {_fmt(totals['min_separation_yd'])} | "
+             f"{totals['long_stops']} | {totals['longest_stop_s']:.0f} | "
              f"{totals['encounters']} | {totals['wall_seconds']:.0f} |", "", *sections]
     lines += failed_section(totals) + incidents_section(results, out)
     lines += ["## Separation", "", f"![closest approach]({plots[0]})", "", f"![minimum separation]({plots[1]})", ""]
     lines += colreg_section(results, out)
     lines += ["", "## Runs", "", "| run | seed | collisions | groundings | near misses | min separation, yd "
-              "| orders | encounters | realtime × |", "|---|---|---|---|---|---|---|---|---|"]
+              "| longest stop, s | orders | encounters | realtime × |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         s = r["summary"]
         lines.append(f"| {_link(r['dir'], out)} | {r['seed']} | {s['collisions']} | {s['groundings']} | "
-                     f"{len(r['near_misses'])} | {_fmt(s['min_separation_yd'])} | {s['orders']} | "
+                     f"{len(r['near_misses'])} | {_fmt(s['min_separation_yd'])} | {r['longest_stop_s']:.0f} | "
+                     f"{s['orders']} | "
                      f"{len(r['encounters'])} | {_fmt(s['realtime_factor'], '.0f')} |")
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -18,9 +18,11 @@ from ..sim.observers import RecorderObserver
 from ..sim.simulation import SimOptions, Simulation
 from ..world.scenario import load_scenario
 from .colreg import score_encounters
-from .tracks import near_misses, pair_geometry, read_tracks
+from .tracks import long_stops, longest_stop_s, near_misses, pair_geometry, read_tracks
 
 NEAR_MISS_YD = 500.0
+STOP_KT = 1.0  # under this an OOD ship is stopped ...
+LONG_STOP_S = 600.0  # ... and this long is a long stop (issue 18: none over 10 minutes)
 PROGRESS_EVERY_S = 60.0  # simulated seconds between progress messages from a worker
 GOAL_CHUNK_S = 20.0  # with stop_at_goal: check arrival this often (simulated s)
 
@@ -119,6 +121,8 @@ def analyse_run(run_dir: Path, scenario, summary: dict, label: str = "") -> dict
     return {"label": label, "dir": str(run_dir), "seed": scenario.seed, "scenario": scenario.name,
             "summary": summary, "surface_ships": len(surface), "ood": sorted(ood),
             "near_misses": near_misses(tr, NEAR_MISS_YD), "pairs": pairs, "goals": goals,
+            "long_stops": long_stops(tr, sorted(ood & set(surface)), STOP_KT, LONG_STOP_S),
+            "longest_stop_s": round(longest_stop_s(tr, sorted(ood & set(surface)), STOP_KT), 1),
             "incidents": incidents, "encounters": score_encounters(tr, events, ood)}
 
 

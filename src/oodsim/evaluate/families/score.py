@@ -53,6 +53,7 @@ def lake_row(result: dict, plan: dict, variant) -> dict:
     row = {"label": result["label"], "seed": result["seed"], "variant": variant, "dir": result["dir"],
            "ships": [{k: t.get(k) for k in ("id", "cls", "speed", "shore_ahead_yd")} for t in plan["targets"]],
            "collisions": s["collisions"], "groundings": s["groundings"], "near_misses": len(result["near_misses"]),
+           "longest_stop_s": result["longest_stop_s"],
            "min_separation_yd": s["min_separation_yd"], "min_distance_yd": None if pair is None else pair["closest_yd"],
            "own": None if pair is None else pair["a"], "nearest": None if pair is None else pair["b"],
            "t_min_distance": None if pair is None else pair["t"], "t_first_change": None,
