@@ -196,3 +196,27 @@ def test_why_plan_puts_the_nearest_encounter_first():
 
 def test_weights_default_to_a_horizon_that_covers_the_risk_window():
     assert Weights().horizon_s >= DEFAULT_PARAMS["tcpa_act"]
+
+
+def test_a_stop_puts_a_passing_off_it_does_not_remove_it(planner):
+    # Own ship stopped (0.5 kt) with a stopped ship 850 yd off her starboard bow, nothing moving:
+    # waiting changes nothing, so every stop candidate costs more than the best way under way
+    # (the deadlock of lake-giveway-stopping-aor, where three ships lay stopped for the rest of the run).
+    still = [(300.0, 800.0, 200.0, 0.0, "monitor")]
+    cost, _, _, _ = costs(planner, own(speed=0.5), still, speed=12.0)
+    stop = cost[:, NF - 1]
+    under_way = cost[:, :NF - 1]
+    assert stop.min() > under_way.min()
+    # A ship crossing close ahead at 15 kt: by the horizon she is long past, so a stop there costs
+    # its speed term and little more, while the same stop with her lying still costs far more.
+    crossing = [(-3000.0, 1200.0, 90.0, 15.0, "monitor")]
+    cost_x, _, _, _ = costs(planner, own(speed=0.5), crossing, speed=12.0)
+    assert cost_x[:, NF - 1].min() < stop.min()
+    assert cost_x[OFFSETS_DEG.tolist().index(0.0), NF - 1] < 1.5 * planner.weights.speed
+
+
+def test_the_course_she_is_ordered_is_a_candidate_when_the_set_does_not_hold_it():
+    # a shore turn took her to 131 deg off the base course: the planner may also keep it
+    from oodsim.ood.colav import _with_current
+    assert _with_current(OFFSETS_DEG, 131.0)[-1] == 131.0 and len(_with_current(OFFSETS_DEG, 131.0)) == 16
+    assert len(_with_current(OFFSETS_DEG, 50.0)) == 15  # 45 is within 7.5 deg: the set holds it

@@ -383,7 +383,6 @@ def test_risk_stays_while_the_contact_is_at_risk_and_goes_when_it_is_not():
     assert not [f for f in eng.env.facts() if f.template.name == "risk"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 18 open: in lake-giveway-stopping-aor the avoidance core stops all three ships and none gets under way again (no collision, no grounding, 1,510 yd)")
 def test_give_way_vessel_with_her_turn_blocked_stops_for_a_ship_stopping_in_her_path(run_summary):
     # lake seed 82 (scenario lake-giveway-stopping-aor): in the west channel the oiler, standing on,
     # takes all way off for the carrier (both turns blocked by the shore); the carrier ran into her

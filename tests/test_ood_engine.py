@@ -104,7 +104,7 @@ def test_user_file_overrides_a_param_global(tmp_path):
 
 def test_templates_only_then_a_user_order(tmp_path):
     eng = OODEngine("open", builtin=False)
-    assert [n for n, _ in eng.rules()] == ["ood-select-intent"]
+    assert [n for n, _ in eng.rules()] == ["ood-select-intent", "ood-select-speed"]
     assert eng.decide(0.0, meeting(), contacts(meeting())) == []
     p = write(tmp_path, '''
 (defrule user-cruiser-steer-carrier-bearing
@@ -119,6 +119,31 @@ def test_templates_only_then_a_user_order(tmp_path):
     assert [(x.ship, x.heading, x.speed, x.rules, x.why) for x in o] == \
         [("A", 30.0, 15.0, ["user-cruiser-steer-carrier-bearing"], "B bears 000")]
     assert eng.facts("order") == []  # read and retracted
+
+
+@pytest.mark.parametrize("top_speed, expect", [(-1.0, 18.0), (0.0, None)])
+def test_heading_and_speed_are_chosen_apart(tmp_path, top_speed, expect):
+    # A shore-like intent at 300 turns her and leaves the speed alone (-1): the speed comes from the
+    # highest intent that sets one (a resume at 150 asks 18 kt) -- a ship stopped beside the shore gets
+    # under way when her encounter ends.  An intent that sets the speed itself (0 kt, a hold) keeps
+    # the lower one out.
+    p = write(tmp_path, f'''
+(defrule user-turn (ship (id A)) =>
+  (assert (intent (own A) (level 300) (heading 50.0) (speed {top_speed}) (rules user-turn) (why "shore turn"))))
+(defrule user-resume (ship (id A)) =>
+  (assert (intent (own A) (level 150) (speed 18.0) (rules user-resume) (why "resume 18 kt"))))
+''')
+    eng = OODEngine("open", builtin=False, extra_rule_files=[p])
+    s = meeting()
+    s["speed"] = np.array([0.0, 15.0])
+    s["ordered_speed"] = np.array([0.0, 15.0])
+    o = {x.ship: x for x in eng.decide(0.0, s, contacts(s))}
+    assert o["A"].heading == 50.0
+    if expect is None:
+        assert o["A"].speed == 0.0 and o["A"].rules == ["user-turn"]
+    else:
+        assert o["A"].speed == expect and o["A"].rules == ["user-turn", "user-resume"]
+        assert o["A"].why == "shore turn; speed: resume 18 kt"
 
 
 def test_orders_that_change_nothing_are_dropped():

@@ -61,7 +61,7 @@ class Weights:
     offset: float = 1.0          # f: per (offset / 90)^2, port alterations x port_factor
     port_factor: float = 1.5
     speed: float = 1.5           # f: per unit of speed given up (1 - P)
-    change: float = 0.4          # g: per (change of offset / 90) and per change of P
+    change: float = 2.0          # g: per (change of offset / 90) and per change of P (Rule 8 b: no succession of small alterations)
 
 
 @njit(cache=True)
@@ -75,6 +75,99 @@ def _grid_distance(grid, x0, y0, cell, x, y):
 
 
 @njit(cache=True)
+def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
+             k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead):
+    """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
+    the contacts on their courses from time t0; fill each contact's proximity `risk`, nearest approach
+    `dmin` and `ahead` flag.  Returns (G, nearest shore, end state x, y, psi, u, r).  Her rate builds
+    toward the steady rate of her tactical circle, r = u / (TD / 2), with lag T = 0.46 TD / u (her
+    advance beyond the circle); her speed follows with the time constant tau_u (head reach / speed)."""
+    kt = KNOT_IN_YDS
+    for i in range(cx.shape[0]):
+        risk[i] = 0.0
+        dmin[i] = 1.0e12
+        ahead[i] = False
+    g = 0.0
+    s_min = 1.0e12
+    travelled = 0.0
+    for j in range(1, steps + 1):
+        tau = j * dt
+        err = (course - psi + 540.0) % 360.0 - 180.0
+        v = u * kt
+        r_max = math.degrees(v / (0.5 * td)) if td > 0.0 else 0.0
+        r_want = min(r_max, abs(err) / dt) * (1.0 if err >= 0.0 else -1.0)
+        lag = 0.46 * td / v if v > 0.1 else 1.0e9
+        lag = max(dt, min(lag, 120.0))
+        r += (r_want - r) * dt / lag
+        if abs(r) > r_max:
+            r = r_max if r > 0.0 else -r_max
+        psi = (psi + r * dt) % 360.0
+        u += (u_c - u) * min(1.0, dt / max(tau_u, dt))
+        hr = math.radians(psi)
+        step = u * kt * dt
+        x += step * math.sin(hr)
+        y += step * math.cos(hr)
+        travelled += step
+        wt = 1.0 / (1.0 + tau / t_w)
+        if grid.shape[0] > 0 and travelled <= d_g:
+            s = _grid_distance(grid, x0, y0, cell, x, y)
+            if s < s_min:
+                s_min = s
+            if s < 0.5 * length:
+                g += k_ground * wt
+            elif s < s_safe:
+                g = max(g, k_chart * wt * (s_safe / s - 1.0))
+        t = t0 + tau
+        for i in range(cx.shape[0]):
+            dx = x - (cx[i] + cvx[i] * t)
+            dy = y - (cy[i] + cvy[i] * t)
+            d = math.sqrt(dx * dx + dy * dy)
+            if d < dmin[i]:
+                dmin[i] = d
+                # own ship ahead of her (forward of her beam, on her side of travel)
+                ahead[i] = dx * cvx[i] + dy * cvy[i] > 0.0
+            if d < 0.5 * (length + clen[i]) + 25.0:
+                risk[i] += k_ground * wt
+            elif d < d_safe:
+                risk[i] = max(risk[i], wt * ((d_safe / d) ** 2 - 1.0))
+    return g, s_min, x, y, psi, u, r
+
+
+@njit(cache=True)
+def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0, cell, w):
+    """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
+    the cheapest course offset to get under way on at the nominal speed, its proximity and shore
+    costs weighted from the moment she goes (deferred, not discounted), the contacts where they will
+    be then.  In a scene that stands still this is what going now costs, so waiting never wins by
+    itself; when the contacts will have passed it is small."""
+    horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
+    k_chart, k_ground, k_off, port_f = w[6], w[7], w[8], w[9]
+    td, tau_u, length, d_g, s_safe = own[5], own[6], own[7], own[8], own[9]
+    n = cx.shape[0]
+    steps = int(horizon / dt)
+    risk = np.empty(n)
+    dmin = np.empty(n)
+    ahead = np.empty(n, dtype=np.bool_)
+    _, _, x, y, psi, u, r = _predict(own[0], own[1], own[2], own[3], own[4], nominal_course, 0.0, 0.0, steps,
+                                     dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart, k_ground, cx,
+                                     cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead)
+    best = 1.0e300
+    for a in range(offsets.shape[0]):
+        off = offsets[a]
+        g, _, _, _, _, _, _ = _predict(x, y, psi, u, r, (nominal_course + off) % 360.0, nominal_speed, horizon,
+                                       steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
+                                       k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead)
+        worst = 0.0
+        total = 0.0
+        for i in range(n):
+            worst = max(worst, risk[i])
+            total += risk[i]
+        c = worst + 0.1 * total + g + k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
+        best = min(best, c)
+    return best
+
+
+@njit(cache=True)
 def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
              last_offset, last_factor, grid, x0, y0, cell, w):
     """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and
@@ -82,16 +175,14 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
 
     own: x, y, heading (deg), speed (kt), turn rate (deg/s), tactical diameter (yd), speed time
     constant (s), length (yd), shore horizon D_g (yd), s_safe (yd).  Contacts: positions (yd),
-    velocities (yd/s), lengths (yd) and role codes (ROLE_CODES).  Own ship turns toward the candidate
-    course at up to the steady rate of her tactical circle, r = u / (TD / 2), reached with a lag
-    T = 0.46 TD / u (her advance beyond the circle); her speed follows the order with the speed
-    time constant (head reach / speed)."""
+    velocities (yd/s), lengths (yd) and role codes (ROLE_CODES).  A stop puts the passing off, it
+    does not remove it: each stop candidate also pays the cheapest way to get under way again at the
+    horizon (`_under_way_cost`)."""
     horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
     k_colreg, k_ahead, k_chart, k_ground = w[4], w[5], w[6], w[7]
     k_off, port_f, k_speed, k_change, alter_min = w[8], w[9], w[10], w[11], w[12]
     px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
                                                               own[5], own[6], own[7], own[8], own[9])
-    kt = KNOT_IN_YDS
     n = cx.shape[0]
     steps = int(horizon / dt)
     nk = offsets.shape[0] * factors.shape[0]
@@ -102,63 +193,18 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     risk = np.empty(n)
     dmin = np.empty(n)
     ahead = np.empty(n, dtype=np.bool_)
+    later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0,
+                            cell, w) if np.any(factors == 0.0) else 0.0
     k = 0
     for a in range(offsets.shape[0]):
         off = offsets[a]
         course = (nominal_course + off) % 360.0
         for b in range(factors.shape[0]):
             fac = factors[b]
-            u_c = nominal_speed * fac
-            x, y, psi, u, r = px0, py0, psi0, u0, r0
-            for i in range(n):
-                risk[i] = 0.0
-                dmin[i] = 1.0e12
-                ahead[i] = False
-            g = 0.0
-            s_min = 1.0e12
-            travelled = 0.0
-            for j in range(1, steps + 1):
-                t = j * dt
-                # own ship: heading toward the candidate course, rate lag, speed lag (Euler, dt)
-                err = (course - psi + 540.0) % 360.0 - 180.0
-                v = u * kt
-                r_max = math.degrees(v / (0.5 * td)) if td > 0.0 else 0.0
-                r_want = min(r_max, abs(err) / dt) * (1.0 if err >= 0.0 else -1.0)
-                lag = 0.46 * td / v if v > 0.1 else 1.0e9
-                lag = max(dt, min(lag, 120.0))
-                r += (r_want - r) * dt / lag
-                if abs(r) > r_max:
-                    r = r_max if r > 0.0 else -r_max
-                psi = (psi + r * dt) % 360.0
-                u += (u_c - u) * min(1.0, dt / max(tau_u, dt))
-                hr = math.radians(psi)
-                step = u * kt * dt
-                x += step * math.sin(hr)
-                y += step * math.cos(hr)
-                travelled += step
-                wt = 1.0 / (1.0 + t / t_w)
-                if grid.shape[0] > 0 and travelled <= d_g:
-                    s = _grid_distance(grid, x0, y0, cell, x, y)
-                    if s < s_min:
-                        s_min = s
-                    if s < 0.5 * length:
-                        g += k_ground * wt
-                    elif s < s_safe:
-                        g = max(g, k_chart * wt * (s_safe / s - 1.0))
-                for i in range(n):
-                    qx = cx[i] + cvx[i] * t
-                    qy = cy[i] + cvy[i] * t
-                    dx = x - qx
-                    dy = y - qy
-                    d = math.sqrt(dx * dx + dy * dy)
-                    if d < dmin[i]:
-                        dmin[i] = d
-                        # own ship ahead of her (forward of her beam, on her side of travel)
-                        ahead[i] = dx * cvx[i] + dy * cvy[i] > 0.0
-                    if d < 0.5 * (length + clen[i]) + 25.0:
-                        risk[i] += k_ground * wt
-                    elif d < d_safe:
-                        risk[i] = max(risk[i], wt * ((d_safe / d) ** 2 - 1.0))
+            g, s_min, _, _, _, _, _ = _predict(px0, py0, psi0, u0, r0, course, nominal_speed * fac, 0.0, steps,
+                                               dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
+                                               k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk,
+                                               dmin, ahead)
             worst = 0.0
             total = 0.0
             nearest = 1.0e12
@@ -179,7 +225,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
                     nearest_i = i
             f = k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0) + k_speed * (1.0 - fac)
             ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
-            cost[k] = worst + 0.1 * total + g + f + ch
+            cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
             who[k] = nearest_i
             shore[k] = s_min
@@ -282,17 +328,18 @@ class Planner:
         names, cx, cy, cvx, cvy, clen, crole = self._contacts(i, float(s[0]), float(s[1]), roles)
         self.calls += 1
         grid, x0, y0, cell = self.grid
+        offsets = _with_current(OFFSETS_DEG, (float(s[4]) - float(nominal_course) + 180.0) % 360.0 - 180.0)
         cost, near, who, shore = evaluate(ownv, float(nominal_course), float(nominal_speed), cx, cy, cvx, cvy,
-                                          clen, crole, OFFSETS_DEG, SPEED_FACTORS, float(last_offset),
+                                          clen, crole, offsets, SPEED_FACTORS, float(last_offset),
                                           float(last_factor), grid, x0, y0, cell, self._w)
         k = int(np.argmin(cost))
         nf = SPEED_FACTORS.shape[0]
-        off, fac = float(OFFSETS_DEG[k // nf]), float(SPEED_FACTORS[k % nf])
-        keep = int(np.flatnonzero(OFFSETS_DEG == 0.0)[0]) * nf
-        other = [j for j in range(len(cost)) if (OFFSETS_DEG[j // nf] < 0) != (off < 0) and OFFSETS_DEG[j // nf] != 0]
+        off, fac = float(offsets[k // nf]), float(SPEED_FACTORS[k % nf])
+        keep = int(np.flatnonzero(offsets == 0.0)[0]) * nf
+        other = [j for j in range(len(cost)) if (offsets[j // nf] < 0) != (off < 0) and offsets[j // nf] != 0]
         if other:
             j = min(other, key=lambda j: cost[j])
-            other_text = (f"{_side(float(OFFSETS_DEG[j // nf]))} at {_speed_text(float(SPEED_FACTORS[j % nf]))} "
+            other_text = (f"{_side(float(offsets[j // nf]))} at {_speed_text(float(SPEED_FACTORS[j % nf]))} "
                           f"(passes {near[j]:,.0f} yd, cost {cost[j]:.2f})")
         else:
             other_text = ""
@@ -320,6 +367,14 @@ class Planner:
         crole = np.array([_role_for(ROLE_CODES.get(roles.get(nm, "monitor"), 0), rel[k])
                           for k, nm in enumerate(names)], dtype=np.int64)
         return names, cx, cy, cvx, cvy, clen, crole
+
+
+def _with_current(offsets: np.ndarray, current: float, near: float = 7.5) -> np.ndarray:
+    """The candidate offsets and, when none is within `near` degrees of it, the offset of the course she
+    is ordered now (a shore turn may have taken her past the set: she may also keep what she steers)."""
+    if np.min(np.abs(offsets - current)) <= near:
+        return offsets
+    return np.append(offsets, current)
 
 
 def _role_for(code: int, rel_bearing: float) -> int:

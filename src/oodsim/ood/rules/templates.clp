@@ -543,6 +543,28 @@
   (if (neq ?wf nil) then (bind ?w (funcall ?wf (expand$ ?wa))))
   (assert (order (ship ?o) (heading ?h) (speed ?s) (priority ?l) (rules ?r) (why ?w))))
 
+;; Heading and speed are chosen apart: an intent that leaves the speed alone (-1, a shore turn, say)
+;; does not freeze it.  The speed is the highest intent's that sets one (a hold intent sets both).
+(defrule ood-select-speed
+  "The highest intent of a ship that sets a speed (then the smallest rank) gives her speed when a
+   higher intent leaves the speed alone -- a ship stopped for an encounter beside the shore gets
+   under way again when the encounter ends, though the shore turn still holds the helm."
+  (declare (salience (- ?*select* 1)))
+  (intent (own ?o) (level ?l) (rank ?k) (speed ?s&:(>= ?s 0.0)) (rules $?r) (why ?w) (why-fn ?wf)
+          (why-args $?wa))
+  (not (intent (own ?o) (level ?l2&:(> ?l2 ?l)) (speed ?s2&:(>= ?s2 0.0))))
+  (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k)) (speed ?s3&:(>= ?s3 0.0))))
+  (exists (intent (own ?o) (level ?l4&:(> ?l4 ?l))))
+  (ship (id ?o) (ordered-speed ?os&:(> (abs (- ?s ?os)) 0.005)))
+  =>
+  (if (neq ?wf nil) then (bind ?w (funcall ?wf (expand$ ?wa))))
+  (bind ?done FALSE)
+  (do-for-fact ((?d order)) (eq ?d:ship ?o)
+    (modify ?d (speed ?s) (rules (create$ ?d:rules ?r)) (why (str-cat ?d:why "; speed: " ?w)))
+    (bind ?done TRUE))
+  (if (not ?done) then
+    (assert (order (ship ?o) (speed ?s) (priority ?l) (rules ?r) (why (str-cat "speed: " ?w))))))
+
 ;;; ================================================================ box world, helicopter, missile
 ;;; (issue 4; rules in box.clp, helo.clp, missile.clp).  Python owns box, helo, deck, missile and
 ;;; threat facts (geometry precomputed: bearings, ranges, deck-frame offsets, line-of-sight rates);
