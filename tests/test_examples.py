@@ -48,7 +48,7 @@ def bearing(a, b):
 
 def test_seed_sample_cruiser_steers_carrier_bearing_plus_30_carrier_holds():
     sim, log = run(EXAMPLES / "seed_sample" / "scenario.toml", 600.0, builtin=False)
-    assert [n for n, _ in sim.engine.rules()] == ["ood-select-intent", "seed-cruiser-steer-carrier-bearing"]
+    assert [n for n, _ in sim.engine.rules()] == ["ood-select-intent", "ood-select-speed", "seed-cruiser-steer-carrier-bearing"]
     assert len(log.orders) > 10 and {r["entity"] for r, _ in log.orders} == {"CG-52"}
     for rec, pos in log.orders:  # each order: the carrier's true bearing at that moment + 30
         want = (bearing(pos["CG-52"], pos["CV-63"]) + 30.0) % 360.0

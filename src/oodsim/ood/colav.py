@@ -9,13 +9,18 @@ factors, each predicted over a horizon with own ship's turning and speed respons
 her observed course and speed, and the chart; the candidate of least cost is ordered.
 
     H(k) = max_i [ C_coll * R_i(k) + C_colreg * mu_i(k) ] + 0.1 * sum_i R_i(k) + G(k) + f(k) + g(k)
+           (+ L for a stop: the cheapest way to get under way at the horizon)
 
 R_i: predicted proximity to contact i, sum over the prediction of w(t) * ((d_safe / d)^2 - 1) where
 d < d_safe, w(t) = 1 / (1 + t / T_w); mu_i: COLREG penalties set by the rules' roles (a port
 alteration where the rules forbid one; crossing ahead of a vessel she must give way to); G: the
 chart, w(t) * (s_safe / s - 1) where the shore is nearer than s_safe along the first D_g yards of
 her path, and a grounding outright; f: the manoeuvre itself (course offset squared, speed lost);
-g: changing the last choice (hysteresis, so the order does not chatter between replans).
+g: changing the last choice (hysteresis, so the order does not chatter between replans; Rule 8 b);
+L: a stop puts a passing off, it does not remove it -- from where she will lie, the least of
+proximity + G + f over the offsets at the nominal speed, the contacts where they will be then, so a
+stop wins only when the scene will have changed by then (otherwise two ships stopped for each other
+stay stopped for ever).
 
 Everything is read from own ship's facts and her contacts (what she perceives): never another
 ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.
