@@ -1,13 +1,15 @@
 """COLREG rules (collision.clp): each test builds a situation, runs the engine, asserts the order."""
 
-import csv
 import json
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from oodsim.ood import OODEngine
+from oodsim.evaluate.runner import LONG_STOP_S, STOP_KT
+from oodsim.evaluate.tracks import long_stops, read_tracks
 from oodsim.ood.params import DEFAULT_PARAMS
 from test_ood_support import contacts, run, ships
 
@@ -396,14 +398,13 @@ def test_give_way_vessel_with_her_turn_blocked_stops_for_a_ship_stopping_in_her_
 
 def _outcome(s, min_sep):
     """A lake scenario's outcome: complete, no collision, no grounding, every pair more than min_sep yd
-    apart, and no ship left stopped at the end (speed over 1 kt in the last track rows)."""
+    apart, and no OOD ship stopped (under 1 kt) for 10 minutes or more (issue 18's target: a stop
+    that never ends is an avoidance failure, not a safe outcome)."""
     assert s["complete"] and s["collisions"] == 0 and s["groundings"] == 0, s
     assert s["min_separation_yd"] > min_sep, s["min_separation_yd"]
-    with open(f"{s['out']}/tracks.csv") as f:
-        rows = list(csv.DictReader(f))
-    end = max(float(r["t"]) for r in rows)
-    last = {r["id"]: float(r["speed"]) for r in rows if float(r["t"]) == end}
-    assert last and all(v > 1.0 for v in last.values()), (end, last)
+    tr = read_tracks(Path(s["out"]))
+    stops = long_stops(tr, tr.surface_ids(), STOP_KT, LONG_STOP_S)
+    assert not stops, stops
 
 
 @pytest.mark.parametrize("b_heading, clears", [(270.0, True), (250.0, False)])

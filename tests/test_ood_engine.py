@@ -242,3 +242,23 @@ def test_ship_positions_no_rule_reads_are_rewritten_only_far_apart(tmp_path):
     assert eng.positions_tracked and _slot(eng, "ship", "A", "y") == 700.0
     assert {o.ship for o in orders if o.heading == 90.0} == {"A", "B"}
     assert OODEngine("open", resolution=0.0).positions_tracked  # 0 = every slot exact: positions too
+
+
+def test_a_speed_chosen_with_a_course_is_not_put_on_another_course(tmp_path):
+    # a plan at 200 sets course 010 and 15 kt; the shore turn at 300 takes the helm (heading 050): the
+    # plan's speed went with its course, so she keeps her speed (5 kt) -- in lake seed 14 the carrier
+    # was sent at 15 kt on the shore's heading into the oiler her plan meant to pass at half speed.
+    p = write(tmp_path, '''
+(defrule user-turn (ship (id A)) =>
+  (assert (intent (own A) (level 300) (heading 50.0) (rules user-turn) (why "shore turn"))))
+(defrule user-plan (ship (id A)) =>
+  (assert (intent (own A) (level 200) (heading 10.0) (speed 15.0) (rules user-plan) (why "plan"))))
+(defrule user-resume (ship (id A)) =>
+  (assert (intent (own A) (level 150) (speed 18.0) (rules user-resume) (why "resume"))))
+''')
+    eng = OODEngine("open", builtin=False, extra_rule_files=[p])
+    s = meeting()
+    s["speed"] = np.array([5.0, 15.0])
+    s["ordered_speed"] = np.array([5.0, 15.0])
+    o = {x.ship: x for x in eng.decide(0.0, s, contacts(s))}
+    assert o["A"].heading == 50.0 and o["A"].speed == 5.0 and o["A"].rules == ["user-turn"]

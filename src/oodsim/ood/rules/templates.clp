@@ -544,14 +544,17 @@
   (assert (order (ship ?o) (heading ?h) (speed ?s) (priority ?l) (rules ?r) (why ?w))))
 
 ;; Heading and speed are chosen apart: an intent that leaves the speed alone (-1, a shore turn, say)
-;; does not freeze it.  The speed is the highest intent's that sets one (a hold intent sets both).
+;; does not freeze it.  The speed is the highest intent's that sets one, if that one sets only a
+;; speed (a hold or a plan sets both: its speed is not put on another's course).
 (defrule ood-select-speed
   "The highest intent of a ship that sets a speed (then the smallest rank) gives her speed when a
-   higher intent leaves the speed alone -- a ship stopped for an encounter beside the shore gets
-   under way again when the encounter ends, though the shore turn still holds the helm."
+   higher intent leaves the speed alone, if it sets only a speed (a speed chosen with a course, a
+   plan's, goes with that course and is not put on another's) -- a ship stopped for an encounter
+   beside the shore gets under way again when the encounter ends, though the shore turn still holds
+   the helm."
   (declare (salience (- ?*select* 1)))
-  (intent (own ?o) (level ?l) (rank ?k) (speed ?s&:(>= ?s 0.0)) (rules $?r) (why ?w) (why-fn ?wf)
-          (why-args $?wa))
+  (intent (own ?o) (level ?l) (rank ?k) (heading ?h&:(< ?h 0.0)) (speed ?s&:(>= ?s 0.0)) (rules $?r)
+          (why ?w) (why-fn ?wf) (why-args $?wa))
   (not (intent (own ?o) (level ?l2&:(> ?l2 ?l)) (speed ?s2&:(>= ?s2 0.0))))
   (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k)) (speed ?s3&:(>= ?s3 0.0))))
   (exists (intent (own ?o) (level ?l4&:(> ?l4 ?l))))
