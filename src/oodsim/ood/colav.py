@@ -139,18 +139,6 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
 
 
 @njit(cache=True)
-def _closing(px, py, psi, u, cx, cy, cvx, cvy):
-    """Per contact: is she closing own ship now (TCPA > 0 on both present courses and speeds)?"""
-    vx = u * KNOT_IN_YDS * math.sin(math.radians(psi))
-    vy = u * KNOT_IN_YDS * math.cos(math.radians(psi))
-    out = np.empty(cx.shape[0], dtype=np.bool_)
-    for i in range(cx.shape[0]):
-        rx, ry, wx, wy = cx[i] - px, cy[i] - py, cvx[i] - vx, cvy[i] - vy
-        out[i] = -(rx * wx + ry * wy) > 0.0 and wx * wx + wy * wy > 1e-6
-    return out
-
-
-@njit(cache=True)
 def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0, cell, w):
     """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
     the cheapest course offset to get under way on at the nominal speed, its proximity and shore
@@ -210,8 +198,6 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     risk = np.empty(n)
     dmin = np.empty(n)
     ahead = np.empty(n, dtype=np.bool_)
-    closing = _closing(px0, py0, psi0, u0, cx, cy, cvx, cvy)
-    any_closing = np.any(closing)
     later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0,
                             cell, w) if np.any(factors == 0.0) else 0.0
     k = 0
@@ -235,16 +221,15 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
                     c += k_colreg
                 if role == 1 and ahead[i] and dmin[i] < 2.0 * d_safe:
                     c += k_ahead
-                if role >= 1 and closing[i] and abs(off) < alter_min - 1e-9 and fac == 1.0:
-                    c += k_colreg  # not readily apparent (Rule 8 b), while she still closes
+                if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0:
+                    c += k_colreg  # not readily apparent (Rule 8 b)
                 worst = max(worst, c)
                 total += risk[i]
                 if dmin[i] < nearest:
                     nearest = dmin[i]
                     nearest_i = i
             f = k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0) + k_speed * (1.0 - fac)
-            ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) \
-                if last_factor >= 0.0 and any_closing else 0.0  # no brake on returning once all open
+            ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
             cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
             who[k] = nearest_i
