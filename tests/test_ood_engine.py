@@ -121,6 +121,15 @@ def test_templates_only_then_a_user_order(tmp_path):
     assert eng.facts("order") == []  # read and retracted
 
 
+def _orders_at_speed(rule_file, speed_a):
+    """Orders by ship of the meeting pair under a user rule file only, A making (and ordered) speed_a kt."""
+    eng = OODEngine("open", builtin=False, extra_rule_files=[rule_file])
+    s = meeting()
+    s["speed"] = np.array([speed_a, 15.0])
+    s["ordered_speed"] = np.array([speed_a, 15.0])
+    return {x.ship: x for x in eng.decide(0.0, s, contacts(s))}
+
+
 @pytest.mark.parametrize("top_speed, expect", [(-1.0, 18.0), (0.0, None)])
 def test_heading_and_speed_are_chosen_apart(tmp_path, top_speed, expect):
     # A shore-like intent at 300 turns her and leaves the speed alone (-1): the speed comes from the
@@ -133,11 +142,7 @@ def test_heading_and_speed_are_chosen_apart(tmp_path, top_speed, expect):
 (defrule user-resume (ship (id A)) =>
   (assert (intent (own A) (level 150) (speed 18.0) (rules user-resume) (why "resume 18 kt"))))
 ''')
-    eng = OODEngine("open", builtin=False, extra_rule_files=[p])
-    s = meeting()
-    s["speed"] = np.array([0.0, 15.0])
-    s["ordered_speed"] = np.array([0.0, 15.0])
-    o = {x.ship: x for x in eng.decide(0.0, s, contacts(s))}
+    o = _orders_at_speed(p, 0.0)
     assert o["A"].heading == 50.0
     if expect is None:
         assert o["A"].speed == 0.0 and o["A"].rules == ["user-turn"]
@@ -256,9 +261,5 @@ def test_a_speed_chosen_with_a_course_is_not_put_on_another_course(tmp_path):
 (defrule user-resume (ship (id A)) =>
   (assert (intent (own A) (level 150) (speed 18.0) (rules user-resume) (why "resume"))))
 ''')
-    eng = OODEngine("open", builtin=False, extra_rule_files=[p])
-    s = meeting()
-    s["speed"] = np.array([5.0, 15.0])
-    s["ordered_speed"] = np.array([5.0, 15.0])
-    o = {x.ship: x for x in eng.decide(0.0, s, contacts(s))}
+    o = _orders_at_speed(p, 5.0)
     assert o["A"].heading == 50.0 and o["A"].speed == 5.0 and o["A"].rules == ["user-turn"]
