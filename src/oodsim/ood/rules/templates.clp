@@ -561,12 +561,11 @@
   (ship (id ?o) (ordered-speed ?os&:(> (abs (- ?s ?os)) 0.005)))
   =>
   (if (neq ?wf nil) then (bind ?w (funcall ?wf (expand$ ?wa))))
-  (bind ?done FALSE)
-  (do-for-fact ((?d order)) (eq ?d:ship ?o)
-    (modify ?d (speed ?s) (rules (create$ ?d:rules ?r)) (why (str-cat ?d:why "; speed: " ?w)))
-    (bind ?done TRUE))
-  (if (not ?done) then
-    (assert (order (ship ?o) (speed ?s) (priority ?l) (rules ?r) (why (str-cat "speed: " ?w))))))
+  (if (not (any-factp ((?d order)) (eq ?d:ship ?o))) then
+    (assert (order (ship ?o) (speed ?s) (priority ?l) (rules ?r) (why (str-cat "speed: " ?w))))
+   else  ; the cycle's order (ood-select-intent's, or a user's that left the speed alone) gets it
+    (do-for-fact ((?d order)) (and (eq ?d:ship ?o) (< ?d:speed 0.0))
+      (modify ?d (speed ?s) (rules (create$ ?d:rules ?r)) (why (str-cat ?d:why "; speed: " ?w))))))
 
 ;;; ================================================================ box world, helicopter, missile
 ;;; (issue 4; rules in box.clp, helo.clp, missile.clp).  Python owns box, helo, deck, missile and
