@@ -18,7 +18,7 @@ from ..sim.observers import RecorderObserver
 from ..sim.simulation import SimOptions, Simulation
 from ..world.scenario import load_scenario
 from .colreg import score_encounters
-from .tracks import long_stops, longest_stop_s, near_misses, pair_geometry, read_tracks
+from .tracks import near_misses, pair_geometry, read_tracks, stop_episodes
 
 NEAR_MISS_YD = 500.0
 STOP_KT = 1.0  # under this an OOD ship is stopped ...
@@ -116,13 +116,14 @@ def analyse_run(run_dir: Path, scenario, summary: dict, label: str = "") -> dict
             goals[e.id] = {"goal": list(e.goal), "closest_yd": round(float(d.min()), 1),
                            "final_yd": round(float(d[-1]), 1),
                            "t_arrive": float(tr.t[inside[0]]) if len(inside) else None}
+    stops = stop_episodes(tr, sorted(ood & set(surface)), STOP_KT)
     incidents = [{"kind": ev["kind"], "t": ev.get("t"), "entity": ev.get("entity"), "other": ev.get("other"),
                   "range_yd": ev.get("range_yd")} for ev in events if ev.get("kind") in ("collision", "grounding")]
     return {"label": label, "dir": str(run_dir), "seed": scenario.seed, "scenario": scenario.name,
             "summary": summary, "surface_ships": len(surface), "ood": sorted(ood),
             "near_misses": near_misses(tr, NEAR_MISS_YD), "pairs": pairs, "goals": goals,
-            "long_stops": long_stops(tr, sorted(ood & set(surface)), STOP_KT, LONG_STOP_S),
-            "longest_stop_s": round(longest_stop_s(tr, sorted(ood & set(surface)), STOP_KT), 1),
+            "long_stops": [st for st in stops if st["seconds"] >= LONG_STOP_S],
+            "longest_stop_s": max((st["seconds"] for st in stops), default=0.0),
             "incidents": incidents, "encounters": score_encounters(tr, events, ood)}
 
 

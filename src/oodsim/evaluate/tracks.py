@@ -134,24 +134,21 @@ def near_misses(tr: Tracks, limit_yd: float = 500.0) -> list[dict]:
     return out
 
 
+def stop_episodes(tr: Tracks, ids, limit_kt: float = 1.0) -> list[dict]:
+    """Every stretch in which a ship of `ids` makes less than `limit_kt`: id, start, end, seconds."""
+    return [{"id": i, "t_start": float(tr.t[s]), "t_end": float(tr.t[e]), "seconds": round(float(tr.t[e] - tr.t[s]), 1)}
+            for i in ids if i in tr.speed for s, e in episodes(np.abs(tr.speed[i]) < limit_kt)]
+
+
 def long_stops(tr: Tracks, ids, limit_kt: float = 1.0, min_s: float = 600.0) -> list[dict]:
-    """Episodes in which a ship of `ids` makes less than `limit_kt` for at least `min_s` seconds (a ship
-    left dead in the water: the avoidance's deadlock, never a safe outcome in a run with goals)."""
-    out = []
-    for i in ids:
-        if i not in tr.speed:
-            continue
-        for s, e in episodes(np.abs(tr.speed[i]) < limit_kt):
-            if tr.t[e] - tr.t[s] >= min_s:
-                out.append({"id": i, "t_start": float(tr.t[s]), "t_end": float(tr.t[e]),
-                            "seconds": round(float(tr.t[e] - tr.t[s]), 1)})
-    return out
+    """Stops of at least `min_s` seconds (a ship left dead in the water: the avoidance's deadlock,
+    never a safe outcome in a run with goals)."""
+    return [st for st in stop_episodes(tr, ids, limit_kt) if st["seconds"] >= min_s]
 
 
 def longest_stop_s(tr: Tracks, ids, limit_kt: float = 1.0) -> float:
     """The longest stretch (s) any ship of `ids` makes less than `limit_kt` (0 if none ever does)."""
-    return max((float(tr.t[e] - tr.t[s]) for i in ids if i in tr.speed
-                for s, e in episodes(np.abs(tr.speed[i]) < limit_kt)), default=0.0)
+    return max((st["seconds"] for st in stop_episodes(tr, ids, limit_kt)), default=0.0)
 
 
 def near_ahead(rel, sector: float):

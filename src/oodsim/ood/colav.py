@@ -139,6 +139,12 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
 
 
 @njit(cache=True)
+def _offset_cost(off, k_off, port_f):
+    """f's course part: k_off (offset / 90)^2, port alterations times port_f."""
+    return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
+
+
+@njit(cache=True)
 def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0, cell, w):
     """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
     the cheapest course offset to get under way on at the nominal speed, its proximity and shore
@@ -167,7 +173,7 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
         for i in range(n):
             worst = max(worst, risk[i])
             total += risk[i]
-        c = worst + 0.1 * total + g + k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
+        c = worst + 0.1 * total + g + _offset_cost(off, k_off, port_f)
         best = min(best, c)
     return best
 
@@ -228,7 +234,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
                 if dmin[i] < nearest:
                     nearest = dmin[i]
                     nearest_i = i
-            f = k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0) + k_speed * (1.0 - fac)
+            f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
             ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
             cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
