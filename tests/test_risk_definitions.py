@@ -11,7 +11,7 @@ from unittest import mock
 import numpy as np
 import pytest
 from clips import Symbol
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from oodsim.evaluate import colreg
@@ -36,7 +36,7 @@ def _numbers(lo, hi, limits):
 RANGES = _numbers(0.0, 2.0 * ACT, [ACT])
 CPAS = _numbers(0.0, 3.0 * CPA, [CPA, 0.0])
 TCPAS = _numbers(-2.0 * TCPA, 3.0 * TCPA, [0.0, TCPA])
-SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+SETTINGS = settings(max_examples=300, deadline=None)
 
 
 def reference(rg, cpa, tcpa):
