@@ -123,6 +123,14 @@ def test_rule15_give_way_passing_astern_passes_crossing_ahead_fails():
     assert sc["G"]["outcome"] == "fail" and "ahead" in sc["G"]["detail"]
 
 
+def test_rule15_crossing_ahead_of_a_stand_on_ship_that_turned_is_excused():
+    # the same port turn of G as above, but S turns 45° to port at t=200 s: her new course line, not
+    # G, puts the crossing ahead of her
+    rows = sail("G", 0, -6000, 0, [(60, 330)]) + sail("S", 6000, 0, 270, [(200, 225)])
+    _, sc = scores(rows, [order(60, "G", 330, 0, CROSS_WHY.format(330))], "rule15")
+    assert sc["G"]["outcome"] == "excused" and "after she had turned" in sc["G"]["detail"]
+
+
 def test_rule17_stand_on_holds_or_acts_late_passes_early_or_to_port_fails():
     def case(t_act, new_heading):
         rows = sail("G", 0, -6000, 0) + sail("S", 6000, 0, 270, [(t_act, new_heading)] if t_act else [])

@@ -100,6 +100,51 @@ def test_the_stand_on_role_forbids_port_only_for_a_vessel_on_her_port_side(plann
     assert off >= 0.0  # never to port for a vessel on her port side
 
 
+def test_a_stand_on_vessel_that_must_hold_is_planned_to_keep_her_present_course_and_speed(planner):
+    # she steers 60° off the nominal course at full speed (another encounter's plan); the hold
+    # contact is no risk on any candidate, so the hold term speaks: keeping what she steers is
+    # cheapest, though a smaller offset costs less manoeuvre, and each step back costs more
+    ownv = np.append(own(), [60.0, 1.0])
+    hold = [(-30000.0, 30000.0, 90.0, 15.0, "hold")]
+    cost, _, _, _ = costs(planner, ownv, hold)
+    assert best(cost) == (60.0, 1.0)
+    i = OFFSETS_DEG.tolist().index
+    assert cost[i(60.0), 0] < cost[i(45.0), 0] < cost[i(30.0), 0]
+    assert cost[i(60.0), 0] < cost[i(60.0), 1] < cost[i(60.0), 2]  # nor slow down
+    slowed = np.append(own(), [60.0, 0.5])  # slowed for another encounter: the way back up costs no hold
+    w = planner._w.copy()
+    w[14] = 0.0
+    assert costs(planner, slowed, hold)[0][i(60.0), 0] == pytest.approx(costs(planner, slowed, hold, w=w)[0][i(60.0), 0])
+    assert best(costs(planner, ownv, hold, w=w)[0])[0] < 60.0  # without the hold term the cheaper manoeuvre wins
+
+
+def test_rule8b_a_course_change_short_of_alter_from_the_present_order_pays_the_small_step(planner):
+    # a give-way contact: with the small-step weight at 0 and at its value, only candidates 1-30°
+    # from the course she is ordered now at her present speed differ, by exactly that weight
+    ownv = np.append(own(), [15.0, 1.0])
+    b = [(6000.0, 6000.0, 270.0, 15.0, "give-way")]
+    w0 = planner._w.copy()
+    w0[13] = 0.0
+    with_step, _, _, _ = costs(planner, ownv, b)
+    without, _, _, _ = costs(planner, ownv, b, w=w0)
+    step = np.abs((OFFSETS_DEG - 15.0 + 180.0) % 360.0 - 180.0)
+    small = (step > 1.0) & (step < DEFAULT_PARAMS["alter"])
+    diff = with_step - without
+    assert np.allclose(diff[small, 0], planner.weights.small_step)
+    assert np.allclose(diff[~small, 0], 0.0) and np.allclose(diff[:, 1:], 0.0)
+
+
+def test_a_give_way_vessel_pays_for_crossing_ahead_even_when_she_would_pass_far_off(planner):
+    # B crosses from starboard, 8,000 yd east and 3,000 yd north, heading west at 10 kt: 30° to
+    # starboard crosses her course line ahead of her yet passes over 2,400 yd off
+    b = (8000.0, 3000.0, 270.0, 10.0)
+    give, near, _, _ = costs(planner, own(), [b + ("give-way",)])
+    mon, _, _, _ = costs(planner, own(), [b + ("monitor",)])
+    i30 = OFFSETS_DEG.tolist().index(30.0)
+    assert near[i30, 0] > 2.0 * planner.weights.safe_yd
+    assert give[i30, 0] - mon[i30, 0] == pytest.approx(planner.weights.ahead)
+
+
 def test_no_contact_no_chart_holds_course_and_speed(planner):
     cost, _, who, _ = costs(planner, own(), [(30000.0, 30000.0, 0.0, 10.0, "monitor")])
     assert best(cost) == (0.0, 1.0)
@@ -208,11 +253,37 @@ def test_a_stop_puts_a_passing_off_it_does_not_remove_it(planner):
     under_way = cost[:, :NF - 1]
     assert stop.min() > under_way.min()
     # A ship crossing close ahead at 15 kt: by the horizon she is long past, so a stop there costs
-    # its speed term and little more, while the same stop with her lying still costs far more.
+    # its speed term, the change of speed back, and little more, while the same stop with her lying
+    # still costs far more.
     crossing = [(-3000.0, 1200.0, 90.0, 15.0, "monitor")]
     cost_x, _, _, _ = costs(planner, own(speed=0.5), crossing, speed=12.0)
     assert cost_x[:, NF - 1].min() < stop.min()
-    assert cost_x[OFFSETS_DEG.tolist().index(0.0), NF - 1] < 1.5 * planner.weights.speed
+    assert cost_x[OFFSETS_DEG.tolist().index(0.0), NF - 1] < 1.5 * (planner.weights.speed + planner.weights.change)
+
+
+def test_a_stop_that_has_lasted_its_budget_costs_what_going_now_does(planner):
+    # B crosses close ahead and will be long past by the horizon: a fresh stop waits for that and is
+    # cheap; the same stop planned again after the budget is spent must get under way now, so it
+    # costs no less than the best way under way (planning again does not start the wait again)
+    crossing = [(-3000.0, 1200.0, 90.0, 15.0, "give-way")]
+    fresh = np.append(own(speed=0.5), [0.0, 0.0, planner.weights.stop_budget_s])
+    spent = np.append(own(speed=0.5), [0.0, 0.0, 0.0])
+    c_fresh, _, _, _ = costs(planner, fresh, crossing, speed=12.0)
+    c_spent, _, _, _ = costs(planner, spent, crossing, speed=12.0)
+    assert c_fresh[:, NF - 1].min() < c_spent[:, NF - 1].min()
+    assert np.allclose(c_fresh[:, :NF - 1], c_spent[:, :NF - 1])  # only the stop's wait differs
+    assert c_spent[:, NF - 1].min() >= c_spent[:, 0].min() - 1e-9
+
+
+def test_the_planner_counts_a_stop_from_its_first_order():
+    p = Planner(dict(DEFAULT_PARAMS))
+    p.see(None, None, 100.0)
+    assert p._stopped_for("A", 0.0) == 0.0
+    p.see(None, None, 400.0)
+    assert p._stopped_for("A", 0.0) == 300.0
+    assert p._stopped_for("A", 12.0) == 0.0  # under way again: the next stop starts afresh
+    p.see(None, None, 500.0)
+    assert p._stopped_for("A", 0.0) == 0.0
 
 
 def test_the_course_she_is_ordered_is_a_candidate_when_the_set_does_not_hold_it():

@@ -175,13 +175,20 @@ def crossed_ahead(tr: Tracks, give_way: str, stand_on: str, t0: float, t1: float
     return out
 
 
-def score_rule15(give_way, stand_on, tr: Tracks, t0, t1) -> dict:
-    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship."""
+def score_rule15(give_way, stand_on, tr: Tracks, t0, t1, turn_limit: float = 10.0) -> dict:
+    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship.  A crossing
+    ahead of a stand-on ship that had herself turned `turn_limit` degrees or more since the onset is
+    excused: her new course line, not the give-way ship, put the crossing there."""
     crossings = crossed_ahead(tr, give_way, stand_on, t0, t1)
     ahead = [(t, a) for t, a in crossings if a > 0]
     if ahead:
         t, a = ahead[0]
-        return _score("fail", give_way, f"crossed {stand_on}'s course line {a:,.0f} yd ahead of her at t={t:.0f}s", t)
+        what = f"crossed {stand_on}'s course line {a:,.0f} yd ahead of her at t={t:.0f}s"
+        h = tr.heading[stand_on]
+        turned = abs(float(norm180(h[tr.index_at(t)] - h[tr.index_at(t0)])))
+        if turned >= turn_limit:
+            return _score("excused", give_way, f"{what}, after she had turned {turned:.0f}°", t)
+        return _score("fail", give_way, what, t)
     if crossings:
         t, a = crossings[0]
         return _score("pass", give_way, f"crossed {stand_on}'s course line {-a:,.0f} yd astern at t={t:.0f}s", t)
@@ -273,7 +280,7 @@ def score_encounters(tr: Tracks, events, ood, params=None) -> list[dict]:
                         score_rule14(ship, orders.get(ship, []), other, t0, t1, closest, p))
         gw, so = rec["give_way"], rec["stand_on"]
         if gw is not None and sit.startswith("crossing") and gw in ood:
-            rec["scores"]["rule15"].append(score_rule15(gw, so, tr, t0, t1 + 10.0))
+            rec["scores"]["rule15"].append(score_rule15(gw, so, tr, t0, t1 + 10.0, p["not_acting_turn"]))
         if so is not None and so in ood:
             rec["scores"]["rule17"].append(score_rule17(so, gw, orders.get(so, []), g, tr, s, t0, t1, p,
                                                         "crossing" if sit.startswith("crossing") else "overtaking"))

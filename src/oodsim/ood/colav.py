@@ -13,14 +13,18 @@ her observed course and speed, and the chart; the candidate of least cost is ord
 
 R_i: predicted proximity to contact i, sum over the prediction of w(t) * ((d_safe / d)^2 - 1) where
 d < d_safe, w(t) = 1 / (1 + t / T_w); mu_i: COLREG penalties set by the rules' roles (a port
-alteration where the rules forbid one; crossing ahead of a vessel she must give way to); G: the
+alteration where the rules forbid one; crossing ahead of a vessel she must give way to; a small
+alteration; for a stand-on vessel that must still hold, leaving her present course); G: the
 chart, w(t) * (s_safe / s - 1) where the shore is nearer than s_safe along the first D_g yards of
 her path, and a grounding outright; f: the manoeuvre itself (course offset squared, speed lost);
-g: changing the last choice (hysteresis, so the order does not chatter between replans; Rule 8 b);
-L: a stop puts a passing off, it does not remove it -- from where she will lie, the least of
-proximity + G + f over the offsets at the nominal speed, the contacts where they will be then, so a
-stop wins only when the scene will have changed by then (otherwise two ships stopped for each other
-stay stopped for ever).
+g: changing the last choice (hysteresis, so the order does not chatter between replans), and a
+change from the present course short of `alter` at the same speed (Rule 8 b: each alteration readily
+apparent); L: a stop puts a passing off, it does not remove it -- from where she will lie when the
+stop budget is spent, the least of proximity + mu + G + f over the offsets at the nominal speed (and
+the change of speed that going again is), the
+contacts where they will be then, so a stop wins only when the scene will have changed by then
+(otherwise two ships stopped for each other stay stopped for ever); the budget counts from the
+first stop order, so planning again does not start the wait again.
 
 Everything is read from own ship's facts and her contacts (what she perceives): never another
 ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.
@@ -45,6 +49,7 @@ ROLE_CODES = {
     "overtaking": 3,     # own ship overtakes: either side, keep clear (Rule 13)
     "stand-on": 4,       # own ship stands on (Rule 17): acting, no port turn for a vessel on her port side
     "close-quarters": 5,  # best action whatever the side (Rules 8, 17 b)
+    "hold": 6,           # own ship stands on and must still hold (Rule 17 a i): keep course and speed
 }
 OFFSETS_DEG = np.array([-90.0, -75.0, -60.0, -45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0,
                         105.0, 120.0])  # course offsets from the nominal course (+ = starboard)
@@ -67,6 +72,9 @@ class Weights:
     port_factor: float = 1.5
     speed: float = 1.5           # f: per unit of speed given up (1 - P)
     change: float = 2.0          # g: per (change of offset / 90) and per change of P (Rule 8 b: no succession of small alterations)
+    small_step: float = 1.0      # a course change from the present order short of `alter`, speed kept (Rule 8 b)
+    stop_budget_s: float = 600.0  # L: a stop defers a passing by at most this long in all (the long-stop limit)
+    hold: float = 3.0            # mu: a stand-on vessel leaving her course (per alter) or slowing (per unit of P) (Rule 17 a i)
 
 
 @njit(cache=True)
@@ -81,10 +89,11 @@ def _grid_distance(grid, x0, y0, cell, x, y):
 
 @njit(cache=True)
 def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
-             k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead):
+             k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side):
     """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
     the contacts on their courses from time t0; fill each contact's proximity `risk`, nearest approach
-    `dmin` and `ahead` flag.  Returns (G, nearest shore, end state x, y, psi, u, r).  Her rate builds
+    `dmin`, `ahead` flag (own ship ahead of her at the nearest approach) and `crossed` flag (own ship
+    crosses her course line ahead of her; `side` is scratch).  Returns (G, nearest shore, end state x, y, psi, u, r).  Her rate builds
     toward the steady rate of her tactical circle, r = u / (TD / 2), with lag T = 0.46 TD / u (her
     advance beyond the circle); her speed follows with the time constant tau_u (head reach / speed)."""
     kt = KNOT_IN_YDS
@@ -92,6 +101,8 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
         risk[i] = 0.0
         dmin[i] = 1.0e12
         ahead[i] = False
+        crossed[i] = False
+        side[i] = (x - cx[i] - cvx[i] * t0) * cvy[i] - (y - cy[i] - cvy[i] * t0) * cvx[i]
     g = 0.0
     s_min = 1.0e12
     travelled = 0.0
@@ -131,6 +142,10 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
                 dmin[i] = d
                 # own ship ahead of her (forward of her beam, on her side of travel)
                 ahead[i] = dx * cvx[i] + dy * cvy[i] > 0.0
+            lat = dx * cvy[i] - dy * cvx[i]  # which side of her course line own ship is on
+            if lat * side[i] < 0.0 and dx * cvx[i] + dy * cvy[i] > 0.0:
+                crossed[i] = True  # own ship crossed her course line ahead of her
+            side[i] = lat
             if d < 0.5 * (length + clen[i]) + 25.0:
                 risk[i] += k_ground * wt
             elif d < d_safe:
@@ -145,37 +160,72 @@ def _offset_cost(off, k_off, port_f):
 
 
 @njit(cache=True)
-def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0, cell, w):
+def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, w):
+    """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
+    nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
+    at most 1, plus the speed factor it gives up): (worst, sum of proximity, nearest approach, its
+    contact index or -1)."""
+    d_safe, k_colreg, k_ahead, alter_min, k_hold = w[2], w[4], w[5], w[12], w[14]
+    worst = 0.0
+    total = 0.0
+    nearest = 1.0e12
+    nearest_i = -1
+    for i in range(risk.shape[0]):
+        c = risk[i]
+        role = crole[i]
+        if role == 6:
+            c += k_hold * moved  # keep course and speed; a speed lost for another encounter may come back
+        else:
+            if (role == 1 or role == 2 or role == 4) and off < -2.0:
+                c += k_colreg
+            if role == 1 and (crossed[i] or (ahead[i] and dmin[i] < 2.0 * d_safe)):
+                c += k_ahead  # crossing ahead of a vessel she gives way to (Rule 15)
+            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0:
+                c += k_colreg  # not readily apparent (Rule 8 b)
+        worst = max(worst, c)
+        total += risk[i]
+        if dmin[i] < nearest:
+            nearest = dmin[i]
+            nearest_i = i
+    return worst, total, nearest, nearest_i
+
+
+@njit(cache=True)
+def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0, y0, cell,
+                    w):
     """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
     the cheapest course offset to get under way on at the nominal speed, its proximity and shore
     costs weighted from the moment she goes (deferred, not discounted), the contacts where they will
     be then.  In a scene that stands still this is what going now costs, so waiting never wins by
-    itself; when the contacts will have passed it is small."""
+    itself; when the contacts will have passed it is small.  The wait is what is left of the stop
+    budget (own[12]: a stop defers a passing by at most that long in all, however often it is
+    planned again), so a stop that has lasted its budget costs what going now does."""
     horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
     k_chart, k_ground, k_off, port_f = w[6], w[7], w[8], w[9]
     td, tau_u, length, d_g, s_safe = own[5], own[6], own[7], own[8], own[9]
+    wait = min(horizon, max(0.0, own[12])) if own.shape[0] >= 13 else horizon
     n = cx.shape[0]
     steps = int(horizon / dt)
     risk = np.empty(n)
     dmin = np.empty(n)
     ahead = np.empty(n, dtype=np.bool_)
-    _, _, x, y, psi, u, r = _predict(own[0], own[1], own[2], own[3], own[4], nominal_course, 0.0, 0.0, steps,
-                                     dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart, k_ground, cx,
-                                     cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead)
+    crossed = np.empty(n, dtype=np.bool_)
+    side = np.empty(n)
+    _, _, x, y, psi, u, r = _predict(own[0], own[1], own[2], own[3], own[4], nominal_course, 0.0, 0.0,
+                                     int(wait / dt), dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart, k_ground, cx,
+                                     cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side)
     best = 1.0e300
     for a in range(offsets.shape[0]):
         off = offsets[a]
-        g, _, _, _, _, _, _ = _predict(x, y, psi, u, r, (nominal_course + off) % 360.0, nominal_speed, horizon,
-                                       steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
-                                       k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead)
-        worst = 0.0
-        total = 0.0
-        for i in range(n):
-            worst = max(worst, risk[i])
-            total += risk[i]
+        g, _, _, _, _, _, _ = _predict(x, y, psi, u, r, (nominal_course + off) % 360.0, nominal_speed,
+                                       int(wait / dt) * dt, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
+                                       k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead,
+                                       crossed, side)
+        worst, total, _, _ = _contact_costs(risk, dmin, ahead, crossed, crole, off, 1.0,
+                                            min(1.0, abs(off) / w[12]), w)
         c = worst + 0.1 * total + g + _offset_cost(off, k_off, port_f)
         best = min(best, c)
-    return best
+    return best + w[11]  # and the change of speed that getting under way again will be (g)
 
 
 @njit(cache=True)
@@ -185,13 +235,19 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     to land for each: (cost, near_yd, near_who, shore_yd), each (K,).
 
     own: x, y, heading (deg), speed (kt), turn rate (deg/s), tactical diameter (yd), speed time
-    constant (s), length (yd), shore horizon D_g (yd), s_safe (yd).  Contacts: positions (yd),
+    constant (s), length (yd), shore horizon D_g (yd), s_safe (yd) and, when given, the offset and
+    speed factor of the course and speed she is ordered now (for the Rule 8 b and hold terms).  Contacts: positions (yd),
     velocities (yd/s), lengths (yd) and role codes (ROLE_CODES).  A stop puts the passing off, it
     does not remove it: each stop candidate also pays the cheapest way to get under way again at the
     horizon (`_under_way_cost`)."""
     horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
-    k_colreg, k_ahead, k_chart, k_ground = w[4], w[5], w[6], w[7]
-    k_off, port_f, k_speed, k_change, alter_min = w[8], w[9], w[10], w[11], w[12]
+    k_chart, k_ground = w[6], w[7]
+    k_off, port_f, k_speed, k_change, alter_min, k_small = w[8], w[9], w[10], w[11], w[12], w[13]
+    cur_off, cur_fac = (own[10], own[11]) if own.shape[0] >= 12 else (0.0, 1.0)
+    avoiding = False
+    for i in range(crole.shape[0]):
+        if crole[i] >= 1 and crole[i] != 6:
+            avoiding = True
     px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
                                                               own[5], own[6], own[7], own[8], own[9])
     n = cx.shape[0]
@@ -204,8 +260,10 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     risk = np.empty(n)
     dmin = np.empty(n)
     ahead = np.empty(n, dtype=np.bool_)
-    later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0,
-                            cell, w) if np.any(factors == 0.0) else 0.0
+    crossed = np.empty(n, dtype=np.bool_)
+    side = np.empty(n)
+    later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0,
+                            y0, cell, w) if np.any(factors == 0.0) else 0.0
     k = 0
     for a in range(offsets.shape[0]):
         off = offsets[a]
@@ -215,26 +273,15 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             g, s_min, _, _, _, _, _ = _predict(px0, py0, psi0, u0, r0, course, nominal_speed * fac, 0.0, steps,
                                                dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
                                                k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk,
-                                               dmin, ahead)
-            worst = 0.0
-            total = 0.0
-            nearest = 1.0e12
-            nearest_i = -1
-            for i in range(n):
-                c = risk[i]
-                role = crole[i]
-                if (role == 1 or role == 2 or role == 4) and off < -2.0:
-                    c += k_colreg
-                if role == 1 and ahead[i] and dmin[i] < 2.0 * d_safe:
-                    c += k_ahead
-                if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0:
-                    c += k_colreg  # not readily apparent (Rule 8 b)
-                worst = max(worst, c)
-                total += risk[i]
-                if dmin[i] < nearest:
-                    nearest = dmin[i]
-                    nearest_i = i
+                                               dmin, ahead, crossed, side)
+            step = abs((off - cur_off + 540.0) % 360.0 - 180.0)
+            kept = abs(fac - cur_fac) < 0.05
+            moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
+            worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
+                                                              moved, w)
             f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
+            if avoiding and kept and 1.0 < step < alter_min - 1e-9:
+                f += k_small  # each alteration readily apparent: hold it, or change by alter or more
             ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
             cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
@@ -301,7 +348,7 @@ class Planner:
                             self.weights.weight_time_s, self.weights.colreg, self.weights.ahead,
                             self.weights.chart, self.weights.aground, self.weights.offset,
                             self.weights.port_factor, self.weights.speed, self.weights.change,
-                            float(params["alter"])])
+                            float(params["alter"]), self.weights.small_step, self.weights.hold])
         self.grid = distance_grid(chart) if chart is not None else _NO_GRID
         z = np.zeros(1)
         evaluate(np.zeros(10), 0.0, 0.0, z, z, z, z, z, np.zeros(1, dtype=np.int64), OFFSETS_DEG[:1],
@@ -310,9 +357,20 @@ class Planner:
         self.contacts = None
         self._index = (None, {})
         self.calls = 0
+        self.now = 0.0  # the engine's clock, as of the last see()
+        self._stopped_since: dict[str, float] = {}
 
-    def see(self, ships, contacts) -> None:
+    def see(self, ships, contacts, now: float | None = None) -> None:
         self.ships, self.contacts = ships, contacts
+        if now is not None:
+            self.now = float(now)
+
+    def _stopped_for(self, own: str, ordered_speed: float) -> float:
+        """Seconds own ship has been ordered to stop (0 while she is ordered any way on)."""
+        if ordered_speed > 0.05:
+            self._stopped_since.pop(own, None)
+            return 0.0
+        return self.now - self._stopped_since.setdefault(own, self.now)
 
     def _own_row(self, own: str) -> int | None:
         if self._index[0] is not self.ships.sig:
@@ -334,12 +392,14 @@ class Planner:
         cls = self.ships.sym[i][0]
         td = float(s[8])
         gnct = max(self.params["gnct_min"], self.params["gnct_factor"] * td)
+        current = (float(s[4]) - float(nominal_course) + 180.0) % 360.0 - 180.0
         ownv = np.array([s[0], s[1], s[2], s[3], s[13], td, self._speed_time(cls), s[7],
-                         1.5 * gnct, 0.4 * gnct])
+                         1.5 * gnct, 0.4 * gnct, current, float(s[5]) / max(float(nominal_speed), 0.1),
+                         self.weights.stop_budget_s - self._stopped_for(own, float(s[5]))])
         names, cx, cy, cvx, cvy, clen, crole = self._contacts(i, float(s[0]), float(s[1]), roles)
         self.calls += 1
         grid, x0, y0, cell = self.grid
-        offsets = _with_current(OFFSETS_DEG, (float(s[4]) - float(nominal_course) + 180.0) % 360.0 - 180.0)
+        offsets = _with_current(OFFSETS_DEG, current)
         cost, near, who, shore = evaluate(ownv, float(nominal_course), float(nominal_speed), cx, cy, cvx, cvy,
                                           clen, crole, offsets, SPEED_FACTORS, float(last_offset),
                                           float(last_factor), grid, x0, y0, cell, self._w)

@@ -707,7 +707,7 @@ class OODEngine:
                 (self._threats, threats)))
             self._air_facts = any(t.facts for t in self._air_tables)
         self.facts_written += written
-        self.planner.see(ships, contacts)
+        self.planner.see(ships, contacts, t)
         for c in commands:
             self._cmd_tpl.assert_fact(entity=clips.Symbol(str(c["entity"])),
                                       order=clips.Symbol(str(c["order"])),

@@ -209,8 +209,10 @@
 ;;; ---------------------------------------------------------------- the plan (ood/colav.py)
 (deffunction colav-role "The role colav-plan weighs an encounter by: head-on and give-way (no port
   alteration; give-way also not ahead of her), overtaking, close-quarters (either side), stand-on
-  (when acting, no port turn for a vessel on her port side)."
-  (?sit ?role)
+  (when acting, no port turn for a vessel on her port side), hold (a stand-on vessel not yet free to
+  act: keep course and speed, Rule 17 a i)."
+  (?sit ?role ?action)
+  (if (and (eq ?role stand-on) (eq ?action hold)) then (return hold))
   (switch ?sit
     (case meeting then head-on)
     (case overtaking then overtaking)
@@ -221,7 +223,7 @@
   (?o)
   (bind ?out (create$))
   (do-for-all-facts ((?e encounter)) (and (eq ?e:own ?o) (eq ?e:state active))
-    (bind ?out (create$ ?out ?e:other (colav-role ?e:situation ?e:role) ?e:situation)))
+    (bind ?out (create$ ?out ?e:other (colav-role ?e:situation ?e:role ?e:action) ?e:situation)))
   ?out)
 
 (deffunction colav-base "(heading speed rules...) own ship ?o held before her avoidance began: the
