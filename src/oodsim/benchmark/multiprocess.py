@@ -45,6 +45,7 @@ def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, 
     from ..dis.link import DisLink
     from ..dis.observer import DisObserver
     from ..geo import Frame
+    from ..shipclass import SHIP_CLASSES
     from ..sim.simulation import SimOptions, Simulation
     from ..world.scenario import OPEN_WATER_ORIGIN
     from .command import peak_rss_mb
@@ -54,7 +55,7 @@ def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, 
     scenario.entities = scenario.entities[k::parts]
     sim = Simulation(scenario, SimOptions(physics_hz=physics_hz, decision_hz=decision_hz))
     link = DisLink(Frame(*OPEN_WATER_ORIGIN), port=port, application=2000 + k,
-                   timeouts={c: 30.0 for c in ("CG", "CV", "AOR")}, bundle_bytes=BUNDLE_BYTES)
+                   timeouts={c: 30.0 for c in SHIP_CLASSES}, bundle_bytes=BUNDLE_BYTES)
     sim.observers.append(DisObserver(link))
     heard = _RemoteCount()
     sim.observers.append(heard)

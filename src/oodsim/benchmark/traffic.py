@@ -9,10 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 from .. import units
+from ..shipclass import SHIP_CLASSES, ClassTable
 from ..world.scenario import EntitySpec, Scenario
 
-CLASS_MIX = ("CG", "CV", "AOR")
-SPEEDS_KTS = {"CG": 18.0, "CV": 15.0, "AOR": 12.0}
+CLASS_MIX = SHIP_CLASSES  # every ship class in turn, in listing order
+SPEEDS_KTS = ClassTable(SHIP_CLASSES, lambda c: c.traffic_speed_kts)  # [benchmark] traffic_speed_kts
 MIN_START_GAP_YD = 1500.0
 
 
@@ -29,10 +30,11 @@ def traffic_scenario(n: int, seed: int = 1, duration: float = 60.0, area_per_shi
     goals = rng.uniform(-side / 2, side / 2, (n, 2))
     heading = units.bearing_to(goals[:, 0] - x, goals[:, 1] - y)
     entities = []
+    mix, speeds = tuple(CLASS_MIX), dict(SPEEDS_KTS)
     for i in range(n):
-        cls = CLASS_MIX[i % len(CLASS_MIX)]
+        cls = mix[i % len(mix)]
         entities.append(EntitySpec(id=f"S{i:05d}", cls=cls, x=float(x[i]), y=float(y[i]),
-                                   heading=float(heading[i]), speed=SPEEDS_KTS[cls], behavior="ood",
+                                   heading=float(heading[i]), speed=speeds[cls], behavior="ood",
                                    goal=(float(goals[i, 0]), float(goals[i, 1]))))
     return Scenario(name=f"traffic-{n}", world="open", duration=duration, seed=seed, entities=entities,
                     source="<traffic>")

@@ -1,8 +1,12 @@
-"""DIS 7 enumerations we use (SISO-REF-010, UIDs in brackets) and our class -> entity type table."""
+"""DIS 7 enumerations we use (SISO-REF-010, UIDs in brackets) and our class -> entity type table
+(from the class files' [dis] sections)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import NamedTuple
+
+from ..shipclass import ClassNames, ClassTable, registry
 
 PROTOCOL_VERSION = 7  # [UID 3] IEEE 1278.1-2012
 HEADER_SIZE = 12  # bytes, PDU Header record (6.2.66)
@@ -56,21 +60,13 @@ class ClassInfo(NamedTuple):
     drm: int
 
 
-# Our classes -> DIS.  Sources: SISO-REF-010 (v29-v37 entity-type tables; 225 = USA, 222 = Russia).
-CLASSES: dict[str, ClassInfo] = {
-    # Platform/Surface/USA/Guided Missile Cruiser/Ticonderoga class/CG 47 Ticonderoga
-    "CG": ClassInfo(EntityType(1, 3, 225, 3, 1, 1), FORCE_FRIENDLY, DRM_RPW),
-    # Platform/Surface/USA/Carrier/Nimitz class/CVN 68 Nimitz
-    "CV": ClassInfo(EntityType(1, 3, 225, 1, 1, 1), FORCE_FRIENDLY, DRM_RPW),
-    # Platform/Surface/USA/Auxiliary/Wichita class (Replenishment Oilers)/AOR 1 Wichita
-    "AOR": ClassInfo(EntityType(1, 3, 225, 16, 8, 1), FORCE_FRIENDLY, DRM_RPW),
-    # Platform/Air/USA/ASW helicopter/SH-60 Seahawk/SH-60B
-    "HELO": ClassInfo(EntityType(1, 2, 225, 22, 3, 1), FORCE_FRIENDLY, DRM_RVW),
-    # Munition/Anti-Air/USA/Guided/SM-2 Standard/RIM-66
-    "SAM": ClassInfo(EntityType(2, 1, 225, 1, 27, 1), FORCE_FRIENDLY, DRM_RVW),
-    # Platform/Air/Russia/Fighter-Air Defense/Su-27 Flanker: the hostile aircraft
-    "AIR": ClassInfo(EntityType(1, 2, 222, 1, 3, 0), FORCE_OPPOSING, DRM_RVW),
-}
+def _info(c) -> ClassInfo:
+    return ClassInfo(EntityType(*c.entity_type), c.force, c.dead_reckoning)
+
+
+# Our classes -> DIS, from each class file's [dis] section (SISO-REF-010 entity types; 225 = USA,
+# 222 = Russia), read afresh at every use so a class added on OODSIM_CLASS_PATH is there too.
+CLASSES: Mapping[str, ClassInfo] = ClassTable(ClassNames(), _info, ship=False)
 
 UNKNOWN_CLASS = "UNKNOWN"
 
@@ -83,20 +79,19 @@ def class_info(cls: str) -> ClassInfo:
         raise KeyError(f"no DIS entity type for class {cls!r}; known: {', '.join(CLASSES)}") from None
 
 
+def _guesses() -> list:
+    """(kind, domain or -1, category lo, hi, class) of every class's stands_in_for, narrowest range first."""
+    rules = [(*r, name) for name, c in registry().items() for r in c.stands_in_for]
+    return sorted(rules, key=lambda r: (r[3] - r[2], r[1] < 0))
+
+
 def guess_class(et: EntityType | tuple) -> str:
-    """Our class name for a remote entity type: exact match first, then by kind/domain/category."""
+    """Our class name for a remote entity type: exact match first, then the classes' stands_in_for ranges."""
     et = EntityType(*et)
     for name, info in CLASSES.items():
         if info.entity_type[:5] == et[:5]:
             return name
-    if et.kind == 2:
-        return "SAM"
-    if et.kind == 1 and et.domain == 3:  # surface
-        if et.category == 1:
-            return "CV"
-        if 2 <= et.category <= 7:  # cruisers, destroyers, frigates, corvettes
-            return "CG"
-        return "AOR"
-    if et.kind == 1 and et.domain == 2:  # air: 20-29 are rotary wing
-        return "HELO" if 20 <= et.category <= 29 else "AIR"
+    for kind, domain, lo, hi, name in _guesses():
+        if et.kind == kind and domain in (-1, et.domain) and lo <= et.category <= hi:
+            return name
     return UNKNOWN_CLASS

@@ -32,7 +32,6 @@ import numpy as np
 from numba import njit
 
 from .. import units
-from ..shipclass import ShipClass
 
 U_MIN_YDS = 0.05  # below this the speed-scaled Nomoto constants are evaluated at U_MIN
 
@@ -367,7 +366,7 @@ class FleetParams(_Blocked):
     heel_arm: np.ndarray  # (KG - d/2) / GM, dimensionless
 
     @classmethod
-    def from_classes(cls, classes: list[ShipClass]) -> "FleetParams":
+    def from_classes(cls, classes: list) -> "FleetParams":
         def col(fn):
             return np.array([fn(c) for c in classes], dtype=float)
 

@@ -320,7 +320,10 @@ class Planner:
         return self._index[1].get(own)
 
     def _speed_time(self, cls: str) -> float:
-        return float(self.params.get(f"head_reach_time_{cls.lower()}", 0.25 * self.params["tcpa_danger"]))
+        """Her class's crash-stop head reach / speed (its file's [ood] head_reach_time_s); tcpa_danger / 4
+        for a class we have no file for."""
+        t = _class_value(cls, "head_reach_time_s")
+        return 0.25 * self.params["tcpa_danger"] if t is None else t
 
     def choose(self, own: str, nominal_course: float, nominal_speed: float, roles: dict[str, str],
                last_offset: float = 0.0, last_factor: float = -1.0) -> Choice | None:
@@ -396,19 +399,21 @@ def _role_for(code: int, rel_bearing: float) -> int:
     return code
 
 
-_LENGTHS: dict[str, float] = {}
+def _class_value(cls: str, attr: str) -> float | None:
+    """One number of a ship class from its class file; None for a class we have no file for (a DIS
+    entity of another simulator)."""
+    from ..shipclass import load_class
+
+    try:
+        return float(getattr(load_class(cls), attr))
+    except UserError:
+        return None
 
 
 def _class_length(cls: str) -> float:
     """Hull length (yd) of a contact's class from its class file; 200 yd for a class we do not know."""
-    if cls not in _LENGTHS:
-        from ..shipclass import load_class
-
-        try:
-            _LENGTHS[cls] = float(load_class(cls).length_yd)
-        except UserError:  # a class we have no file for (a DIS entity of another simulator)
-            _LENGTHS[cls] = 200.0
-    return _LENGTHS[cls]
+    length = _class_value(cls, "length_yd")
+    return 200.0 if length is None else length
 
 
 def why_plan(c: Choice, roles: dict[str, str], situations: dict[str, str]) -> str:

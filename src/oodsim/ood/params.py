@@ -26,12 +26,8 @@ DEFAULT_PARAMS: dict[str, float] = {
     "not_acting_speed": 2.0,  # kt: ... and changed speed less than this is not keeping clear
     "turn_settle": 5.0,  # deg: within this of the ordered heading = turn finished
     "colav_replan": 5.0,  # s: the avoidance plans (colav-plan, ood/colav.py) are made again this often
-    # s: crash-stop head reach / her speed (yd/s), by class (head-reach, collision.clp), from
-    # `oodsim trial stop --class C --speed 12`: CV 1,138 yd, AOR 1,582 yd, CG 206 yd from 12 kt
-    # (7.5 kt: 129, 195, 23 s; 18 kt: 196, 248, 38 s).  Other classes: tcpa_danger / 4.
-    "head_reach_time_cv": 169.0,
-    "head_reach_time_aor": 234.0,
-    "head_reach_time_cg": 31.0,
+    # (each class's crash-stop head reach / speed, colav-plan's speed lag, is head_reach_time_s in
+    # the [ood] section of its class file; tcpa_danger / 4 for a class without a file)
     # shoreline.clp / zones.clp
     "gnct_factor": 2.0,  # get-no-closer-than = max(gnct_min, gnct_factor * tactical diameter)
     "gnct_min": 600.0,  # yd

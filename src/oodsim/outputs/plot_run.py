@@ -9,14 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from ..sensing.hulls import hull_outline
-from ..shipclass import SHIP_CLASSES, load_class
+from ..shipclass import SHIP_CLASSES, ClassNames, ClassTable, load_class
 from .recorder import read_events
 from .style import plt
 
 LAND = "#b5c4a1"
 WATER = "#e4f0fa"
-CLASS_COLOURS = {"CG": "tab:blue", "CV": "tab:purple", "AOR": "tab:orange", "HELO": "tab:green",
-                 "SAM": "tab:red", "AIR": "black"}
+CLASS_COLOURS = ClassTable(ClassNames(), lambda c: c.plot_colour, ship=False)  # [display] plot_colour
 
 
 def read_tracks(run_dir: Path) -> dict:

@@ -9,7 +9,7 @@ and the sea end a missile's flight: `impact` and `miss` events; a hit removes th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -17,29 +17,13 @@ from .. import units
 from ..dynamics import aircraft, helo, missile as sam
 from ..dynamics.air import concat, take
 from ..sensing.box import box_cells
+from ..shipclass import SHIP_CLASSES, VLS_CLASSES, ClassTable, DeckSpec
 from ..world.scenario import EntitySpec
 
 
-@dataclass(frozen=True)
-class DeckSpec:
-    """A class's helicopter deck: aim point (fraction of L ahead of midships), footprint and height (yd)."""
-
-    aim_fwd: float
-    half_length: float
-    half_width: float
-    z: float
-
-
-# Estimates from the ships' general arrangement: the carrier's landing area is on the angled deck aft
-# (flight deck ~20 yd = 60 ft above the water); the cruiser's and oiler's helicopter decks are on the
-# fantail, ~5-8 yd above the water.  Footprints are the part of the deck a helicopter may touch down on.
-DECKS = {
-    "CV": DeckSpec(aim_fwd=-0.20, half_length=60.0, half_width=20.0, z=20.0),
-    "CG": DeckSpec(aim_fwd=-0.42, half_length=15.0, half_width=10.0, z=5.0),
-    "AOR": DeckSpec(aim_fwd=-0.42, half_length=15.0, half_width=12.0, z=8.0),
-}
-# Mk 41 VLS of a Ticonderoga: the forward launcher ~0.3 L ahead of midships, cell hatches ~8 yd up.
-VLS = {"CG": (0.30, 8.0)}
+# Each ship class's helicopter deck and SAM launcher, from the [air_ops] section of its class file.
+DECKS: Mapping[str, DeckSpec] = ClassTable(SHIP_CLASSES, lambda c: c.deck)
+VLS: Mapping[str, tuple] = ClassTable(VLS_CLASSES, lambda c: c.vls)
 LOS_OFF_NONE = 180.0
 # A helo's orders are applied every cycle; an `order` event is logged when heading, speed or altitude
 # moved beyond these (deg, kt, yd) since the last one logged, or the mode changed.
@@ -123,7 +107,7 @@ class AirOps:
     def _decks(self, fleet):
         """Aim point (x, y), heading, speed, z and footprint of every ship's deck (arrays over ships)."""
         s = fleet.state
-        spec = [DECKS.get(c, DECKS["CG"]) for c in fleet.classes]
+        spec = [DECKS[c] for c in fleet.classes]
         fwd = np.array([d.aim_fwd for d in spec]) * fleet.length
         ax, ay = helo.deck_point(s.x, s.y, s.heading, fwd, 0.0)
         return (ax, ay, s.heading, fleet.speed_kts, np.array([d.z for d in spec]),

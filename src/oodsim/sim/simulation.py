@@ -20,7 +20,7 @@ from ..sensing.contacts import contacts as sense_contacts
 from ..sensing.hulls import hull_aground, hull_overlaps
 from ..sensing.shore import shore_ahead
 from ..sensing.zones import zone_info
-from ..shipclass import load_class
+from ..shipclass import ClassTable
 from ..world.scenario import SURFACE_CLASSES, Scenario
 from ..sensing.box import box_cells
 from ..sensing.geometry import DENSE_SHIPS
@@ -34,7 +34,7 @@ from .situation import OODInputs
 
 SENSOR_RANGE_YD = 12000.0  # contacts reported to the OOD: the rules act inside 12,000 yd (act-range)
 # hull length x beam (yd) of remote ships by guessed class, for collision checks
-REMOTE_DIMENSIONS = {c: (load_class(c).length_yd, load_class(c).beam_yd) for c in ("CG", "CV", "AOR")}
+REMOTE_DIMENSIONS = ClassTable(SURFACE_CLASSES, lambda c: (c.length_yd, c.beam_yd))
 
 
 @dataclass

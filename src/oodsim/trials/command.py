@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("kind", choices=["turn", "zigzag", "stop"],
                    help="turn: hard-over turning circle; zigzag: delta/delta zig-zag (10/10, 20/20 by "
                    "--rudder); stop: full astern from --speed")
-    p.add_argument("--class", dest="ship_class", default="CG", help=f"ship class: {', '.join(SHIP_CLASSES)}")
+    p.add_argument("--class", dest="ship_class", default="CG", help="ship class: a class file in oodsim/classes (CG, CV, AOR) or on OODSIM_CLASS_PATH")
     p.add_argument("--speed", type=float, default=None,
                    help="approach speed in knots (default: IMO test speed, 90%% of the speed at 85%% MCR)")
     p.add_argument("--rudder", type=float, default=None,

@@ -12,9 +12,9 @@ from collections import deque
 
 import numpy as np
 
+from ..shipclass import SHIP_CLASSES, load_class, registry
 from ..units import KNOT_IN_YDS
 
-SHIP_CLASSES = ("CG", "CV", "AOR")
 HOSTILE_CLASSES = ("AIR",)
 THREAT_CPA_YD = 1500.0  # a contact whose CPA is closer than this ...
 THREAT_TCPA_S = 900.0  # ... within the next 15 minutes gets a CPA line
@@ -83,7 +83,21 @@ def world_message(mode: str, name: str, world: str | None = None, chart=None, ar
     else:
         bounds = None
     return {"type": "world", "mode": mode, "name": name, "world": world, "chart": chart_dict(chart),
-            "box": box, "bounds": [_r(v) for v in bounds] if bounds else None, **extra}
+            "box": box, "bounds": [_r(v) for v in bounds] if bounds else None, "classes": classes_dict(),
+            **extra}
+
+
+def classes_dict() -> dict:
+    """How the page draws each class (its file's [display] section); ships add hull length and beam (yd)."""
+    out = {}
+    for name, c in registry().items():
+        row = {"kind": c.kind, "colour": c.viewer_colour, "silhouette": c.silhouette, "symbol_px": c.symbol_px,
+               "hull_3d": list(c.hull_3d_yd) if c.hull_3d_yd else None}
+        if c.kind == "surface":
+            ship = load_class(name)
+            row.update(length=_r(ship.length_yd), beam=_r(ship.beam_yd))
+        out[name] = row
+    return out
 
 
 def entity_row(ident, cls, x, y, z, heading, speed, status="", side=None, **extra) -> dict:

@@ -2,7 +2,7 @@
 
 Format (docs/scenarios.md, ../shared/DESIGN.md): a `[scenario]` table (name, world, chart, duration,
 seed, area for the box world, rules, guidance, avoidance, engines) and `[[entity]]` / `[[command]]` arrays.
-Entities are ships (CG, CV, AOR) and air entities (HELO, AIR); SAMs come only from `fire` commands.  Every problem becomes a
+Entities are ships (a class file of kind "surface": CG, CV, AOR ...) and air entities (HELO, AIR); SAMs come only from `fire` commands.  Every problem becomes a
 `UserError` naming the file, the entity and the field, and what was expected.
 """
 
@@ -16,18 +16,19 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
+from ..shipclass import SHIP_CLASSES, VLS_CLASSES, ClassNames
 from .chart import Chart, load_chart
 
 WORLDS = ("lake", "box", "open")
-SURFACE_CLASSES = ("CG", "CV", "AOR")
+SURFACE_CLASSES = SHIP_CLASSES  # the class files of kind "surface" (shipclass.py), read at every use
 AIR_ENTITY_CLASSES = ("HELO", "AIR")  # SAMs are never initial entities: they come from a `fire` command
-ALL_CLASSES = SURFACE_CLASSES + ("HELO", "SAM", "AIR")
+ALL_CLASSES = ClassNames()
 GUIDANCE = ("tail-chase", "pn")  # the missile's guidance law (box world, [scenario] guidance)
 AVOIDANCE = ("table", "colreg")  # box world collision avoidance: the seed's crude table or COLREG
 ENGINES = ("shared", "per-ship")  # one CLIPS environment for all OODs, or one per ship (ood/per_ship.py)
 # command order -> (classes that take it, classes its `on`/`target` may name)
 COMMAND_ORDERS = {"land": (("HELO",), SURFACE_CLASSES), "hover": (("HELO",), SURFACE_CLASSES),
-                  "launch": (("HELO",), ()), "fire": (("CG",), ("AIR",))}
+                  "launch": (("HELO",), ()), "fire": (VLS_CLASSES, ("AIR",))}
 BEHAVIORS = ("ood", "fixed", "port-turn")  # port-turn: fixed, then one turn to port (sim/scripted.py)
 TURN_FIELDS = ("turn_at", "turn_range", "turn_deg")  # the port-turn behaviour's trigger and angle
 # Open-water scenarios share one geodetic origin so two DIS processes put their ships in the same sea

@@ -46,9 +46,6 @@
   ?*not-acting-speed* = 2.0   ; kt: ... and speed less than this is not keeping clear
   ?*turn-settle* = 5.0        ; deg: within this of the ordered heading = turn finished
   ?*colav-replan* = 5.0       ; s: the avoidance plans are made again this often (colav-clock)
-  ?*head-reach-time-cv* = 169.0 ; s: crash-stop head reach / speed (yd/s) of a CV (oodsim trial stop, 12 kt)
-  ?*head-reach-time-aor* = 234.0 ; s: ... of an AOR
-  ?*head-reach-time-cg* = 31.0 ; s: ... of a CG (other classes: tcpa-danger / 4)
   ?*gnct-factor* = 2.0        ; get-no-closer-than = max(gnct-min, gnct-factor * tactical diameter)
   ?*gnct-min* = 600.0         ; yd
   ?*shore-bow-factor* = 0.5   ; shore fwd of the beam nearer than this * gnct also counts as near

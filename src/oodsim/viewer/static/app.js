@@ -1,10 +1,13 @@
 // oodsim browser view: websocket client, 2-D chart (canvas), panels and controls.
 // Coordinates from the server are yards (x east, y north, z up), degrees true and knots.
 
-const CLASS_COLOURS = { CG: "#4aa3ff", CV: "#b58cff", AOR: "#ffa94d", HELO: "#57c27a", SAM: "#ff5a4a", AIR: "#ff3b3b" };
+// How each class is drawn comes with the world message (`classes`, from the class files' [display]):
+// colour, symbol size, silhouette; a ship class without a known silhouette is a hull from length/beam.
+const CLASS_COLOURS = {};
+const SYMBOL_PX = {};
+const classOf = (cls) => (state.world && state.world.classes && state.world.classes[cls]) || {};
 const LAND = "#3b4a36", WATER = "#16324a", ZONE = "rgba(200,220,240,.35)", BEACON = "#ff7a66";
 const MAX_EVENTS = 250;
-const SYMBOL_PX = { CG: 9, CV: 12, AOR: 9, HELO: 7, SAM: 5, AIR: 7 };
 
 const state = {
   world: null, frame: null, trails: {}, events: [], selected: null,
@@ -67,6 +70,7 @@ function showMessage(text, kind) {
 // ------------------------------------------------------------------ messages
 function onWorld(w) {
   state.world = w;
+  for (const [k, c] of Object.entries(w.classes || {})) { CLASS_COLOURS[k] = c.colour; SYMBOL_PX[k] = c.symbol_px; }
   state.fitted = false;
   $("#scenario").textContent = `${w.mode}: ${w.name}${w.world ? " (" + w.world + " world)" : ""}`;
   const can = new Set(w.controls || []);
@@ -137,7 +141,7 @@ function renderEntities() {
   const html = rows.map((e) => {
     const sel = e.id === state.selected ? " selected" : "";
     return `<tr data-id="${esc(e.id)}" class="${esc(e.side)}${sel}">` +
-      `<td class="id"><span class="swatch ${swatchClass(e.cls)}"></span>${esc(e.id)}</td>` +
+      `<td class="id"><span class="swatch" style="${swatchStyle(e.cls)}"></span>${esc(e.id)}</td>` +
       `<td class="cls">${esc(e.cls)}</td><td class="num hdg">${fmtHdg(e.heading)}</td>` +
       `<td class="num spd">${fmt(e.speed, 1)}</td><td class="num alt">${fmt(e.z, 0)}</td>` +
       `<td class="status">${esc(e.status)}</td></tr>`;
@@ -145,7 +149,7 @@ function renderEntities() {
   if (body.dataset.html !== html) { body.innerHTML = html; body.dataset.html = html; }
 }
 
-const swatchClass = (cls) => (cls in CLASS_COLOURS ? `c-${cls}` : "c-other");
+const swatchStyle = (cls) => `background: ${esc(CLASS_COLOURS[cls] || "#777")}`;
 
 function esc(s) {
   return String(s ?? "").replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" }[c]));
@@ -418,12 +422,15 @@ function drawSymbol(e, px, py) {
   const s = SYMBOL_PX[e.cls] || 7, col = CLASS_COLOURS[e.cls] || "#bbb";
   ctx.save(); ctx.translate(px, py); ctx.rotate((e.heading || 0) * Math.PI / 180);
   ctx.fillStyle = col; ctx.strokeStyle = "#0b1117"; ctx.lineWidth = 1;
-  if (e.cls === "CG" || e.cls === "AOR") { shipPath(s * 1.4, s * 0.45); ctx.fill(); ctx.stroke(); }
-  else if (e.cls === "CV") { shipPath(s * 1.4, s * 0.55); ctx.fill(); ctx.stroke(); ctx.fillStyle = "#0b1117"; ctx.fillRect(-s * 0.2, -s * 0.6, s * 0.4, s * 1.1); }
-  else if (e.cls === "HELO") {
+  const info = classOf(e.cls), sil = info.silhouette;
+  if (sil === "warship") { shipPath(s * 1.4, s * 0.45); ctx.fill(); ctx.stroke(); }
+  else if (sil === "carrier") { shipPath(s * 1.4, s * 0.55); ctx.fill(); ctx.stroke(); ctx.fillStyle = "#0b1117"; ctx.fillRect(-s * 0.2, -s * 0.6, s * 0.4, s * 1.1); }
+  else if (info.kind === "surface" && info.length) { // any other ship: a hull of her length/beam, exaggerated as the others
+    shipPath(s * 1.4, Math.min(s * 0.6, Math.max(s * 0.3, s * 2.5 * info.beam / info.length))); ctx.fill(); ctx.stroke();
+  } else if (sil === "helo") {
     ctx.beginPath(); ctx.arc(0, 0, s * 0.55, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
     ctx.strokeStyle = col; ctx.lineWidth = 1.5; ctx.beginPath(); ctx.moveTo(-s * 1.3, 0); ctx.lineTo(s * 1.3, 0); ctx.moveTo(0, -s * 1.3); ctx.lineTo(0, s * 1.3); ctx.stroke();
-  } else if (e.cls === "SAM") { ctx.beginPath(); ctx.moveTo(0, -s * 1.6); ctx.lineTo(s * 0.6, s); ctx.lineTo(-s * 0.6, s); ctx.closePath(); ctx.fill(); }
+  } else if (sil === "missile") { ctx.beginPath(); ctx.moveTo(0, -s * 1.6); ctx.lineTo(s * 0.6, s); ctx.lineTo(-s * 0.6, s); ctx.closePath(); ctx.fill(); }
   else { ctx.beginPath(); ctx.moveTo(0, -s * 1.3); ctx.lineTo(s, 0); ctx.lineTo(0, s * 1.3); ctx.lineTo(-s, 0); ctx.closePath(); ctx.fill(); ctx.stroke(); }
   ctx.restore();
 }
@@ -442,7 +449,7 @@ function drawEntities() {
     drawSymbol(e, px, py);
     if (e.id === state.selected) { ctx.strokeStyle = "#fff"; ctx.lineWidth = 1.5; ctx.beginPath(); ctx.arc(px, py, 16, 0, 2 * Math.PI); ctx.stroke(); ctx.lineWidth = 1; }
     ctx.fillStyle = e.side === "hostile" ? "#ff8f80" : "#dbe4ec";
-    const airborne = e.cls === "HELO" || e.cls === "SAM" || e.cls === "AIR";
+    const kind = classOf(e.cls).kind, airborne = kind !== undefined && kind !== "surface";
     ctx.fillText(e.id + (airborne ? `  ${Math.round(e.z || 0)} yd${e.status === "on deck" ? " on deck" : ""}` : ""), px + 12, py - 10);
   }
 }
@@ -459,7 +466,7 @@ function draw() {
 }
 
 function legend() {
-  $("#legend").innerHTML = Object.keys(CLASS_COLOURS).map((k) => `<span><span class="swatch c-${k}"></span>${k}</span>`).join("");
+  $("#legend").innerHTML = Object.keys(CLASS_COLOURS).map((k) => `<span><span class="swatch" style="${swatchStyle(k)}"></span>${esc(k)}</span>`).join("");
 }
 
 // pan, zoom, select

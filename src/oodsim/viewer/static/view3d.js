@@ -5,8 +5,16 @@
 
 import * as THREE from "./vendor/three.module.min.js";
 
-const COLOURS = { CG: 0x4aa3ff, CV: 0xb58cff, AOR: 0xffa94d, HELO: 0x57c27a, SAM: 0xff5a4a, AIR: 0xff3b3b };
-const HULL = { CG: [189, 18, 12], CV: [333, 45, 20], AOR: [264, 36, 14] }; // length, beam, deck height (yd)
+// Colours, hulls and silhouettes come with the world message (`classes`, the class files' [display]).
+let CLASSES = {};
+const info = (cls) => CLASSES[cls] || {};
+const colourOf = (cls) => info(cls).colour ?? 0xbbbbbb;
+// length, beam, deck height (yd): the class's 3-D hull, else for any ship one from her length and beam
+function hullOf(cls) {
+  const c = info(cls);
+  if (c.hull_3d) return c.hull_3d;
+  return c.kind === "surface" && c.length ? [c.length, c.beam, Math.max(6, 0.6 * c.beam)] : null;
+}
 const SIZE_K = 3;
 const LABEL_W = 0.16; // label sprite width, fraction of the view height (no size attenuation)
 
@@ -87,6 +95,7 @@ export function createView3d(el, { select }) {
   }
 
   function setWorld(w) {
+    CLASSES = w.classes || {};
     worldGroup.clear();
     const b = w.bounds || [-10000, -10000, 10000, 10000];
     const cx = (b[0] + b[2]) / 2, cy = (b[1] + b[3]) / 2, span = Math.max(b[2] - b[0], b[3] - b[1], 4000);
@@ -140,27 +149,27 @@ export function createView3d(el, { select }) {
   }
 
   function makeEntity(e) {
-    const colour = COLOURS[e.cls] ?? 0xbbbbbb;
+    const colour = colourOf(e.cls), hullDims = hullOf(e.cls), sil = info(e.cls).silhouette;
     const mat = new THREE.MeshLambertMaterial({ color: colour });
     const g = new THREE.Group();
-    if (HULL[e.cls]) {
-      const [len, beam, deck] = HULL[e.cls];
+    if (hullDims) {
+      const [len, beam, deck] = hullDims;
       const hull = new THREE.Mesh(new THREE.BoxGeometry(beam * SIZE_K, deck, len * SIZE_K), mat);
       hull.position.y = deck / 2;
       const bow = new THREE.Mesh(new THREE.ConeGeometry(beam * SIZE_K / 2, len * SIZE_K * 0.25, 4), mat);
       bow.rotation.x = -Math.PI / 2; bow.position.set(0, deck / 2, -len * SIZE_K * 0.62);
       const island = new THREE.Mesh(new THREE.BoxGeometry(beam * SIZE_K * 0.25, deck * 1.6, len * SIZE_K * 0.15),
         new THREE.MeshLambertMaterial({ color: 0x8899aa }));
-      island.position.set(e.cls === "CV" ? beam * SIZE_K * 0.35 : 0, deck * 1.6, 0);
+      island.position.set(sil === "carrier" ? beam * SIZE_K * 0.35 : 0, deck * 1.6, 0);
       g.add(hull, bow, island);
-    } else if (e.cls === "HELO") {
+    } else if (sil === "helo") {
       const body = new THREE.Mesh(new THREE.SphereGeometry(6 * SIZE_K, 12, 8), mat);
       body.scale.set(0.6, 0.5, 1.2); body.position.y = 3 * SIZE_K;
       const rotor = new THREE.Mesh(new THREE.CylinderGeometry(9 * SIZE_K, 9 * SIZE_K, 0.6, 20),
         new THREE.MeshLambertMaterial({ color: 0xbfe8c9, transparent: true, opacity: 0.6 }));
       rotor.position.y = 6 * SIZE_K;
       g.add(body, rotor);
-    } else if (e.cls === "SAM") {
+    } else if (sil === "missile") {
       const body = new THREE.Mesh(new THREE.ConeGeometry(1.5 * SIZE_K, 10 * SIZE_K, 8), mat);
       body.rotation.x = -Math.PI / 2; // nose along -z (north) before heading/pitch
       g.add(body);
@@ -181,7 +190,7 @@ export function createView3d(el, { select }) {
     const points = pts.map((p) => P(p[0], p[1], p[2] || 0));
     points.push(P(e.x, e.y, e.z || 0));
     if (!line) {
-      line = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: COLOURS[e.cls] ?? 0xbbbbbb, transparent: true, opacity: 0.7 }));
+      line = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: colourOf(e.cls), transparent: true, opacity: 0.7 }));
       trails.set(id, line);
       scene.add(line);
     }
@@ -201,7 +210,8 @@ export function createView3d(el, { select }) {
       ent.group.position.copy(P(e.x, e.y, e.z || 0));
       const pitch = e.cls === "SAM" || e.cls === "AIR" ? ((e.pitch || 0) * Math.PI) / 180 : 0; // nose up > 0
       ent.group.rotation.set(pitch, -((e.heading || 0) * Math.PI) / 180, 0, "YXZ");
-      const text = `${e.id}${e.cls === "HELO" || e.cls === "SAM" || e.cls === "AIR" ? " " + Math.round(e.z || 0) + " yd" : ""}`;
+      const kind = info(e.cls).kind, airborne = kind !== undefined && kind !== "surface";
+      const text = `${e.id}${airborne ? " " + Math.round(e.z || 0) + " yd" : ""}`;
       if (ent.label.userData.text !== text) {
         scene.remove(ent.label); ent.label.material.map.dispose(); ent.label.material.dispose();
         ent.label = label(text); ent.label.scale.set(LABEL_W, LABEL_W / 4, 1); scene.add(ent.label);
@@ -209,7 +219,7 @@ export function createView3d(el, { select }) {
       ent.label.position.copy(P(e.x, e.y, (e.z || 0) + 60));
       ent.label.center.set(0, 0);
       if (trailData && trailData[e.id]) trailLine(e.id, trailData[e.id], e);
-      if (e.cls in HULL) { sx += e.x; sy += e.y; n += 1; }
+      if (hullOf(e.cls)) { sx += e.x; sy += e.y; n += 1; }
       if (e.id === selected) followTarget = P(e.x, e.y, e.z || 0);
     }
     if (!selected || !seen.has(selected)) followTarget = null;
