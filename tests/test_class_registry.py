@@ -100,6 +100,7 @@ def test_head_reach_comes_from_the_class_file(ffg):
     assert not any(k.startswith("head_reach") for k in DEFAULT_PARAMS)
 
 
+@pytest.mark.slow
 def test_new_class_sails_the_lake(tmp_path, ffg):
     """A lake run with the FFG: she moves, the OOD gives her orders, tracks.csv and tracks.png have her."""
     out = tmp_path / "run"
@@ -162,26 +163,41 @@ def test_viewer_falls_back_to_a_hull_from_length_and_beam():
     assert "c.length, c.beam" in static.joinpath("view3d.js").read_text(encoding="utf-8")
 
 
-@pytest.mark.parametrize("edit, field", [
+BAD_EDITS = [
     (("value = 135.6,", 'value = "long",'), r"\[particulars\] length_m: value must be a number"),
     (("entity_type = { value = [1, 3, 225, 6, 3, 1, 0]", "entity_type = { value = [1, 3, 225]"),
      r"\[dis\] entity_type: value must be a list of 7 numbers"),
     (('force = "friendly"', 'force = "blue"'), r"\[dis\] force: expected one of other, friendly"),
     (("deck_height_yd = { value = 5.0", "deck_top = { value = 5.0"), r"\[air_ops\] unknown entries deck_top"),
-])
-def test_bad_class_file_is_a_clear_error(tmp_path, edit, field):
-    """Exit code 2, one line naming the file and the field, no traceback (every command reads the path)."""
+    (("head_reach_time_s = { value = 40.0", "head_reach = { value = 40.0"), r"missing entries head_reach_time_s"),
+]
+
+
+def bad_class_dir(tmp_path, edit) -> Path:
     d = tmp_path / "bad"
     d.mkdir()
     text = ffg_toml()
     assert edit[0] in text
     (d / "FFG.toml").write_text(text.replace(*edit), encoding="utf-8")
+    return d
+
+
+@pytest.mark.parametrize("edit, field", BAD_EDITS)
+def test_bad_class_file_names_file_and_field(tmp_path, monkeypatch, edit, field):
+    d = bad_class_dir(tmp_path, edit)
+    monkeypatch.setenv(shipclass.CLASS_PATH_ENV, str(d))
+    with pytest.raises(UserError, match=re.escape(str(d / "FFG.toml")) + ": .*" + field):
+        shipclass.registry()
+
+
+@pytest.mark.slow
+def test_bad_class_file_exits_2_without_traceback(tmp_path):
+    """Every command reads the class path: `oodsim run` stops with one line and exit code 2."""
+    d = bad_class_dir(tmp_path, BAD_EDITS[0][0])
     r = oodsim("run", "lake", "--duration", "10", "--quiet", "--out", str(tmp_path / "run"), env_dir=d)
     assert r.returncode == 2, r.stderr
-    assert "Traceback" not in r.stderr and str(d / "FFG.toml") in r.stderr
-
-    assert re.search(field, r.stderr), r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert re.search(re.escape(str(d / "FFG.toml")) + ": " + BAD_EDITS[0][1], r.stderr), r.stderr
 
 
 def test_duplicate_class_and_missing_directory_are_errors(tmp_path, monkeypatch):

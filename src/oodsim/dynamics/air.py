@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import units
 from ..errors import UserError
+from ..shipclass import sourced
 
 AIR_CLASSES = ("HELO", "SAM", "AIR")
 SECTIONS = ("particulars", "performance", "guidance")
@@ -67,11 +68,7 @@ def parse_air_class(label: str, text: str, kind: str) -> AirClass:
     values, sources = {}, {}
     for section in SECTIONS:
         for key, entry in data.get(section, {}).items():
-            if not isinstance(entry, dict) or "value" not in entry or "source" not in entry:
-                raise UserError(f"{label}: [{section}] {key}: expected {{ value = number, source = \"...\" }}")
-            if not isinstance(entry["value"], (int, float)) or isinstance(entry["value"], bool):
-                raise UserError(f"{label}: [{section}] {key}: value must be a number")
-            values[key] = float(entry["value"])
+            values[key] = sourced(label, section, key, entry)
             sources[key] = str(entry["source"])
     missing = [k for k in REQUIRED[kind] if k not in values]
     if missing:
