@@ -19,8 +19,8 @@ ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.@:-]{0,47}$")
 RATE_RANGE = (0.1, 64.0)
 # cmd -> {field: kind}; kinds: "id" (entity id), "bool", "rate", "time"
 SCHEMA = {
-    "land": {"entity": "id", "on": "id"},  # helo lands on the carrier (default: the first HELO, the first CV)
-    "hover": {"entity": "id", "on": "id"},  # helo hovers over the cruiser (default: the first CG)
+    "land": {"entity": "id", "on": "id"},  # helo lands (default: the first HELO, on a ship whose class has default_for land)
+    "hover": {"entity": "id", "on": "id"},  # helo hovers (default: over a ship whose class has default_for hover)
     "launch": {"entity": "id"},  # helo lifts off and goes back to the box rules
     "fire": {"entity": "id", "target": "id"},  # SAM from the cruiser at the target (default: nearest hostile)
     "pause": {"paused": "bool"},  # set, or toggle when absent
