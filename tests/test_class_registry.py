@@ -170,6 +170,7 @@ BAD_EDITS = [
     (('force = "friendly"', 'force = "blue"'), r"\[dis\] force: expected one of other, friendly"),
     (("deck_height_yd = { value = 5.0", "deck_top = { value = 5.0"), r"\[air_ops\] unknown entries deck_top"),
     (("head_reach_time_s = { value = 40.0", "head_reach = { value = 40.0"), r"missing entries head_reach_time_s"),
+    (('viewer_colour = "#e0e060"', 'viewer_colour = "yellow; x: y"'), r"\[display\] viewer_colour: expected #rrggbb"),
 ]
 
 

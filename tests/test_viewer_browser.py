@@ -321,3 +321,40 @@ def test_replay_slider_moves_time_and_rebuilds_the_event_feed(browser, tmp_path)
         page.close()
         srv.stop()
         src.stop()
+
+
+def test_a_ship_class_from_a_new_file_draws_in_both_views(browser, tmp_path, monkeypatch):
+    """A frigate class on OODSIM_CLASS_PATH (tests/test_class_registry.py): her row has her swatch colour,
+    the chart draws her as a slim hull of her colour (not the wide fallback diamond), the 3-D view builds."""
+    from test_class_registry import ffg_toml, lake_with_ffg
+
+    from oodsim.shipclass import CLASS_PATH_ENV
+
+    d = tmp_path / "classes"
+    d.mkdir()
+    (d / "FFG.toml").write_text(ffg_toml(), encoding="utf-8")
+    monkeypatch.setenv(CLASS_PATH_ENV, str(d))
+    v = Viewer(browser, load_scenario(str(lake_with_ffg(tmp_path)), seed=3), rate=1.0)
+    try:
+        page = v.page
+        expect(v.row("FFG-7").locator("td.cls")).to_have_text("FFG", timeout=10_000)
+        swatch = page.evaluate("getComputedStyle(document.querySelector(\"tr[data-id='FFG-7'] .swatch\")).backgroundColor")
+        assert swatch == "rgb(224, 224, 96)"
+        page.get_by_role("button", name="Pause", exact=True).click()
+        expect(page.locator("#btn-pause")).to_have_attribute("aria-pressed", "true")
+        page.wait_for_timeout(300)
+        px = page.evaluate("""() => { const s = window.oodsim, v = s.view, c = document.querySelector('#chart');
+            const r = c.getBoundingClientRect(), e = s.frame.entities.find((e) => e.id === 'FFG-7');
+            const x = r.width / 2 + (e.x - v.cx) * v.scale, y = r.height / 2 - (e.y - v.cy) * v.scale;
+            const h = e.heading * Math.PI / 180, k = window.devicePixelRatio || 1, g = c.getContext('2d');
+            const at = (dx, dy) => Array.from(g.getImageData(Math.round((x + dx) * k), Math.round((y + dy) * k), 1, 1).data);
+            return { centre: at(0, 0), abeam: at(6 * Math.cos(h), 6 * Math.sin(h)) }; }""")
+        assert px["centre"][:3] == [224, 224, 96]
+        assert px["abeam"][:3] != [224, 224, 96]  # 6 px off her centreline: outside a slim hull, inside a diamond
+        page.get_by_role("button", name="3-D", exact=True).click()
+        expect(page.locator("#view3d canvas")).to_be_visible(timeout=10_000)
+        page.wait_for_timeout(800)
+        assert page.evaluate("window.oodsim.view3d.available") is True
+        assert v.errors == []
+    finally:
+        v.close()

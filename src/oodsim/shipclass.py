@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
@@ -160,6 +161,13 @@ def _string(label: str, section: str, table: dict, key: str, choices=None, defau
     return value
 
 
+def _colour(label: str, show: dict) -> str:
+    value = _string(label, "display", show, "viewer_colour", default="#bbbbbb")
+    if not re.fullmatch(r"#[0-9a-fA-F]{6}", value):
+        raise UserError(f"{label}: [display] viewer_colour: expected #rrggbb (got {value!r})")
+    return value
+
+
 def _table(label: str, data: dict, section: str) -> dict:
     table = data.get(section, {})
     if not isinstance(table, dict):
@@ -237,7 +245,7 @@ def _class_file(label: str, text: str, builtin: bool) -> ClassFile:
                                                   choices=tuple(DIS_DEAD_RECKONING))],
         stands_in_for=tuple(tuple(int(v) for v in guesses[k:k + 4]) for k in range(0, len(guesses), 4)),
         plot_colour=_string(label, "display", show, "plot_colour", default="tab:gray"),
-        viewer_colour=_string(label, "display", show, "viewer_colour", default="#bbbbbb"),
+        viewer_colour=_colour(label, show),
         silhouette=_string(label, "display", show, "silhouette", default="hull"),
         symbol_px=sourced(label, "display", "symbol_px", show["symbol_px"]) if "symbol_px" in show else 7.0,
         hull_3d_yd=hull, data=data)

@@ -71,6 +71,7 @@ function showMessage(text, kind) {
 function onWorld(w) {
   state.world = w;
   for (const [k, c] of Object.entries(w.classes || {})) { CLASS_COLOURS[k] = c.colour; SYMBOL_PX[k] = c.symbol_px; }
+  swatchRules();
   state.fitted = false;
   $("#scenario").textContent = `${w.mode}: ${w.name}${w.world ? " (" + w.world + " world)" : ""}`;
   const can = new Set(w.controls || []);
@@ -141,7 +142,7 @@ function renderEntities() {
   const html = rows.map((e) => {
     const sel = e.id === state.selected ? " selected" : "";
     return `<tr data-id="${esc(e.id)}" class="${esc(e.side)}${sel}">` +
-      `<td class="id"><span class="swatch" style="${swatchStyle(e.cls)}"></span>${esc(e.id)}</td>` +
+      `<td class="id"><span class="swatch ${swatchClass(e.cls)}"></span>${esc(e.id)}</td>` +
       `<td class="cls">${esc(e.cls)}</td><td class="num hdg">${fmtHdg(e.heading)}</td>` +
       `<td class="num spd">${fmt(e.speed, 1)}</td><td class="num alt">${fmt(e.z, 0)}</td>` +
       `<td class="status">${esc(e.status)}</td></tr>`;
@@ -149,7 +150,14 @@ function renderEntities() {
   if (body.dataset.html !== html) { body.innerHTML = html; body.dataset.html = html; }
 }
 
-const swatchStyle = (cls) => `background: ${esc(CLASS_COLOURS[cls] || "#777")}`;
+// swatch colours as CSS rules .c-<class> (the page's CSP allows no inline styles; CSSOM is fine)
+const swatchSheet = new CSSStyleSheet();
+document.adoptedStyleSheets = [...document.adoptedStyleSheets, swatchSheet];
+const swatchName = (cls) => `c-${String(cls).replace(/[^A-Za-z0-9_-]/g, "_")}`;
+const swatchClass = (cls) => (cls in CLASS_COLOURS ? swatchName(cls) : "c-other");
+function swatchRules() {
+  swatchSheet.replaceSync(Object.entries(CLASS_COLOURS).map(([k, c]) => `.${swatchName(k)} { background: ${c}; }`).join("\n"));
+}
 
 function esc(s) {
   return String(s ?? "").replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" }[c]));
@@ -466,7 +474,7 @@ function draw() {
 }
 
 function legend() {
-  $("#legend").innerHTML = Object.keys(CLASS_COLOURS).map((k) => `<span><span class="swatch" style="${swatchStyle(k)}"></span>${esc(k)}</span>`).join("");
+  $("#legend").innerHTML = Object.keys(CLASS_COLOURS).map((k) => `<span><span class="swatch ${swatchClass(k)}"></span>${esc(k)}</span>`).join("");
 }
 
 // pan, zoom, select
