@@ -81,6 +81,21 @@ def test_built_in_classes_are_listed_from_their_files():
     assert "FFG" not in SHIP_CLASSES
 
 
+def test_every_number_in_every_class_file_has_a_source():
+    """Numbers stand only as { value, source } (lists too); [class] holds names and the listing rank."""
+    for name, c in shipclass.registry().items():
+        for section, table in c.data.items():
+            for key, entry in table.items():
+                if section == "class":
+                    assert key == "rank" or isinstance(entry, str), (name, key)
+                elif isinstance(entry, dict):
+                    assert len(entry["source"]) > 8, (name, section, key)
+                else:
+                    assert isinstance(entry, (str, list)) and not (isinstance(entry, list) and
+                                                                   any(isinstance(v, (int, float)) for v in entry)), \
+                        (name, section, key)
+
+
 def test_new_class_is_registered_everywhere(ffg):
     assert tuple(SHIP_CLASSES) == ("CG", "CV", "AOR", "FFG")
     c = load_class("FFG")
@@ -170,6 +185,7 @@ BAD_EDITS = [
     (('force = "friendly"', 'force = "blue"'), r"\[dis\] force: expected one of other, friendly"),
     (("deck_height_yd = { value = 5.0", "deck_top = { value = 5.0"), r"\[air_ops\] unknown entries deck_top"),
     (("head_reach_time_s = { value = 40.0", "head_reach = { value = 40.0"), r"missing entries head_reach_time_s"),
+    (('plot_colour = "tab:blue"', 'plot_color = "tab:blue"'), r"\[display\] unknown entries plot_color"),
     (('viewer_colour = "#e0e060"', 'viewer_colour = "yellow; x: y"'), r"\[display\] viewer_colour: expected #rrggbb"),
 ]
 

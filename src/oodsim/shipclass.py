@@ -137,6 +137,8 @@ _FIELDS = [f.name for f in fields(ShipClass)
 _DECK = {"deck_aim_fwd": "aim_fwd", "deck_half_length_yd": "half_length", "deck_half_width_yd": "half_width",
          "deck_height_yd": "z"}
 _VLS = ("vls_fwd", "vls_height_yd")
+_DIS_KEYS = ("entity_type", "force", "dead_reckoning", "stands_in_for")
+_DISPLAY_KEYS = ("plot_colour", "viewer_colour", "silhouette", "symbol_px", "hull_3d_yd")
 
 
 def sourced(label: str, section: str, key: str, entry, size: int | None = None):
@@ -231,6 +233,10 @@ def _class_file(label: str, text: str, builtin: bool) -> ClassFile:
     if not isinstance(rank, (int, float)) or isinstance(rank, bool):
         raise UserError(f"{label}: [class] rank: expected a number (position in listings)")
     dis, show = _table(label, data, "dis"), _table(label, data, "display")
+    for section, table, known in (("dis", dis, _DIS_KEYS), ("display", show, _DISPLAY_KEYS)):
+        unknown = [k for k in table if k not in known]
+        if unknown:
+            raise UserError(f"{label}: [{section}] unknown entries {', '.join(unknown)}")
     et = sourced(label, "dis", "entity_type", dis.get("entity_type"), size=7)
     guesses = sourced(label, "dis", "stands_in_for", dis["stands_in_for"], size=0) if "stands_in_for" in dis else ()
     if len(guesses) % 4:
