@@ -9,25 +9,44 @@ so the compiled kernel can be cached on disk (no address is baked into it).  CLI
 double)`, `Fact *FMModify(FactModifier *)`; `FactWriter.assert_rows` likewise asserts new facts
 through `FBPutSlotCLIPSLexeme`, `FBPutSlotFloat` and `FBAssert` (symbols made once and retained)
 (clips.h, Advanced Programming Guide sections 4.5-4.6).
+
+A wrong signature would crash the process, so `usable()` first checks, once per process, that
+clipspy is a release these signatures were written for, that its library has every function and
+declares the ones it exposes as expected, and that a fact asserted, modified and read back through
+this path equals clipspy's own; if not, the engine writes through clipspy, with a warning.
 """
 
 from __future__ import annotations
 
 import ctypes
+import importlib.metadata
+import warnings
 
+import clips
 import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from .clipsapi import ffi as _ffi, lib as _lib, release
+
 try:
     from clips import _clips
-    from clips._clips import ffi as _ffi, lib as _lib
 except ImportError:  # pragma: no cover - other clipspy layouts: the engine writes through Python
-    _clips = _ffi = _lib = None
+    _clips = None
 _C_FUNCTIONS = ("FMSetFact", "FMPutSlotFloat", "FMModify", "FBPutSlotCLIPSLexeme", "FBPutSlotFloat", "FBAssert")
 _WALK_FUNCTIONS = ("GetNextFactInTemplate", "GetFactSlot")
 _SO = None
+CLIPSPY_VERSIONS = ("1.0.",)  # clipspy releases (CLIPS 6.4) whose C functions have the signatures used here
+_DECLARED = {  # the prototypes clipspy's cffi module declares, as the kernels below call them
+    "FMSetFact": "FactModifierError(*)(struct factModifier *, struct fact *)",
+    "FMModify": "struct fact *(*)(struct factModifier *)",
+    "FBAssert": "struct fact *(*)(struct factBuilder *)",
+    "GetNextFactInTemplate": "struct fact *(*)(struct deftemplate *, struct fact *)",
+    "GetFactSlot": "GetSlotError(*)(struct fact *, char *, struct clipsValue *)",
+}
+_UNCHECKED = object()
+_PROBLEM = _UNCHECKED  # check()'s answer, once per process
 
 
 def _so():
@@ -242,3 +261,72 @@ class PairReader:
             if m >= 0:
                 return np.unique(self.out[:m])
             self.out = np.empty(2 * self.out.shape[0], dtype=np.int64)
+
+
+class NativePathWarning(RuntimeWarning):
+    """The compiled fact writer failed its start-up check; facts go through clipspy instead."""
+
+
+def _clipspy_version() -> str:
+    try:
+        return importlib.metadata.version("clipspy")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - an unpackaged clipspy
+        return str(getattr(clips, "__version__", "?"))
+
+
+def check() -> str | None:
+    """Why the compiled path must not be used with this clipspy (None: it may)."""
+    if _lib is None:
+        return "clipspy has no cffi module"
+    version = _clipspy_version()
+    if not version.startswith(CLIPSPY_VERSIONS):
+        return f"clipspy {version}; the compiled fact writer knows {', '.join(v + 'x' for v in CLIPSPY_VERSIONS)}"
+    so = _so()
+    missing = [f for f in _C_FUNCTIONS + _WALK_FUNCTIONS + ("RetainLexeme",) if not hasattr(so, f)]
+    if missing:
+        return f"clipspy's CLIPS library has no {missing[0]}"
+    for name, proto in _DECLARED.items():
+        fn = getattr(_lib, name, None)
+        declared = None if fn is None else _ffi.typeof(fn).cname
+        if declared != proto:
+            return f"clipspy declares {name} as {declared}, not {proto}"
+    return _round_trip()
+
+
+def _round_trip() -> str | None:
+    """Assert, modify and read back one fact through the compiled path in a scratch environment; it
+    must equal the fact clipspy asserts with the same slots (None), else what differed."""
+    env = clips.Environment()
+    env.build("(deftemplate oodsim-probe (slot own) (slot other) (slot a) (slot b))")
+    cenv = env._env
+    mod, fb = _lib.CreateFactModifier(cenv, _ffi.NULL), _lib.CreateFactBuilder(cenv, b"oodsim-probe")
+    try:
+        writer = FactWriter(cenv, mod, fb, [b"own", b"other"], [b"a", b"b"])
+        ptrs = writer.assert_rows([("P-1", "Q-2")], np.array([[1.5, -2.25]]))
+        written = writer.write(ptrs, np.array([1], dtype=np.int64), np.array([[1.5, 7.0]]))
+        pairs = PairReader(cenv, writer, ("oodsim-probe",)).codes(["P-1", "Q-2"]).tolist()
+        env.find_template("oodsim-probe").assert_fact(own=clips.Symbol("P-0"), other=clips.Symbol("Q-2"),
+                                                       a=1.5, b=7.0)
+        texts = {}
+        for f in env.facts():
+            texts[str(f["own"])] = str(f).replace("(own P-0)", "(own P-1)")
+            release(f)
+    except RuntimeError as exc:
+        return f"the probe fact failed: {exc}"
+    finally:
+        _lib.FMDispose(mod)
+        _lib.FBDispose(fb)
+    if written != 1 or pairs != [1] or texts.get("P-1") != texts.get("P-0"):
+        return f"the probe fact read back as {texts.get('P-1')!r} (pairs {pairs}), clipspy's {texts.get('P-0')!r}"
+    return None
+
+
+def usable() -> bool:
+    """The compiled path may be used (check() once per process; a NativePathWarning when not)."""
+    global _PROBLEM
+    if _PROBLEM is _UNCHECKED:
+        _PROBLEM = check()
+        if _PROBLEM is not None:
+            warnings.warn(f"the compiled CLIPS fact writer is off ({_PROBLEM}): facts are written through "
+                          "clipspy instead (the same facts, slower)", NativePathWarning, stacklevel=3)
+    return _PROBLEM is None
