@@ -181,9 +181,7 @@ def address(cdata) -> int:
 
 class FactWriter:
     """Writes the numeric slots of one template's facts from changed cells (see `write`), and
-    asserts its new facts (`assert_rows`)."""
-
-    available = _lib is not None
+    asserts its new facts (`assert_rows`); `usable()` says whether it may be used here."""
 
     def __init__(self, env, modifier, builder, lexeme_slots: list[bytes], slot_names: list[bytes]):
         so = _so()
