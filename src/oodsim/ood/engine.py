@@ -78,8 +78,7 @@ class OODEngine(WorkbenchSupport):
         self.launches: list[Launch] = []
         self.notices: list[dict] = []
         self.quiet_contacts = quiet_contacts  # leave contacts no rule can match unwritten (ood/quiet.py)
-        self.quiet_reason = "not yet tuned"  # why the gate is off (None: on)
-        self._tune()
+        self._tune()  # sets positions_tracked, and quiet_reason: why the quiet gate is off (None: on)
         self._touched = True  # something but a decision cycle changed CLIPS since the last cycle
         self._now_ptr = None  # the ?*now* defglobal (looked up again whenever _touched)
         self.cycles = 0
@@ -87,17 +86,16 @@ class OODEngine(WorkbenchSupport):
         self.last_firings = 0
         self.facts_written = 0  # cumulative slot-modified facts (a cost measure)
 
-    # ------------------------------------------------------------------ what other code reads
+    # ------------------------------------------------------------------ loading and tuning
     @property
     def _tables(self) -> tuple[FactTable, ...]:
+        """Every fact table (tests read them)."""
         return self.sync.tables
 
     @property
     def _contacts(self) -> FactTable:
+        """The contact facts' table (tests read it)."""
         return self.sync.contacts
-
-    def _load(self, path: Path, shown: str, raise_errors: bool = True) -> list[RuleProblem]:
-        return self._loader.load(path, shown, raise_errors)
 
     def load(self, path: str | Path):
         """Load another rule file now (e.g. from a console); a rule of the same name is replaced."""
@@ -223,5 +221,5 @@ def check_rule_files(paths: Iterable[str | Path], world: str = "lake",
     eng = OODEngine(world=world, builtin=builtin)
     probs: list[RuleProblem] = []
     for p in paths:
-        probs += eng._load(Path(p), str(p), raise_errors=False)
+        probs += eng._loader.load(Path(p), str(p), raise_errors=False)
     return probs
