@@ -14,14 +14,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
-
 from .. import units
+from ..kernels import kernel
+from ..kernels import row_kernel as inline_kernel  # helpers of the per-entity loops, inlined into them
 from .enums import DRM_FVW, DRM_RPW, DRM_RVW, DRM_STATIC
-
-kernel = njit(cache=True, error_model="numpy")
-# helpers of the per-entity loops, inlined: a call passing arrays (views) costs their reference counting
-inline_kernel = njit(cache=True, error_model="numpy", inline="always")
 
 _YD_M = units.METRES_PER_YARD
 _KT_MS = units.KNOT_IN_MS

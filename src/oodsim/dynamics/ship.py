@@ -29,15 +29,14 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from ..kernels import jit
 
 from .. import units
 from ..shipclass import ShipClass
 
 U_MIN_YDS = 0.05  # below this the speed-scaled Nomoto constants are evaluated at U_MIN
 
-# numba freezes these globals into the compiled code; its on-disk cache (__pycache__) is keyed on this
-# file alone, so after changing one of the units constants delete the cached *.nbi/*.nbc files
+# numba freezes these globals into the compiled code (the kernel cache is keyed on their values too)
 _DEG = 180.0 / math.pi  # rad -> deg (as np.degrees)
 _RAD = math.pi / 180.0  # deg -> rad (as np.radians)
 _KNOT_IN_YDS = units.KNOT_IN_YDS
@@ -46,7 +45,7 @@ _G_MS2 = units.G_MS2
 
 
 # -- scalar pieces (compiled) ---------------------------------------------------------------------
-@njit(cache=True)
+@jit
 def _clip(x, lo, hi):
     """np.clip for one number (NaN passes through)."""
     if x < lo:
@@ -56,7 +55,7 @@ def _clip(x, lo, hi):
     return x
 
 
-@njit(cache=True)
+@jit
 def _norm360(deg):
     """Degrees to [0, 360) (as units.norm360); a value already inside skips the float modulo (~35 ns)."""
     if 0.0 < deg < 360.0:
@@ -65,7 +64,7 @@ def _norm360(deg):
     return 0.0 if out >= 360.0 else out
 
 
-@njit(cache=True)
+@jit
 def _norm180(deg):
     """Degrees to [-180, 180): the signed short-way difference (as units.norm180; the same bits,
     without the float modulo when deg + 180 is inside (0, 360))."""
@@ -75,7 +74,7 @@ def _norm180(deg):
     return t % 360.0 - 180.0
 
 
-@njit(cache=True)
+@jit
 def _norrbin(delta_rad, k_prime, alpha):
     """Real root r' of alpha r'^3 + r' = K' delta (stable hyperbolic form of Cardano's formula)."""
     rhs = k_prime * delta_rad
@@ -88,7 +87,7 @@ def _norrbin(delta_rad, k_prime, alpha):
     return amp * math.sinh(math.asinh(arg) / 3.0)
 
 
-@njit(cache=True)
+@jit
 def _helm(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, helm_zeta, k_prime, t_prime,
           length, rudder_hard):
     """Rudder the helmsman orders: k1 * heading error (short way) - k2 * r, within the rudder limit.
@@ -110,7 +109,7 @@ def _helm(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, helm_z
 STOP_HEADWAY_KTS = 0.5  # kt: a stop order backs full astern while she makes more headway than this
 
 
-@njit(cache=True)
+@jit
 def _lee(ordered_speed_kts, u, rpm_order, u_max, n_max, feedback_gain, astern_rpm):
     """Shaft rpm ordered: seed feedback + feed-forward n = k (u - u_c) + k0, or an rpm order.
 
@@ -130,7 +129,7 @@ def _lee(ordered_speed_kts, u, rpm_order, u_max, n_max, feedback_gain, astern_rp
     return _clip(n_cmd, -astern_rpm, n_max)
 
 
-@njit(cache=True)
+@jit
 def _ramp_first_order(x0, w0, slope, tau, h):
     """Exact solution of tau x' + x = w0 + slope t over [0, h]: returns (x(h), integral of x)."""
     decay = math.exp(-h / tau)
@@ -140,7 +139,7 @@ def _ramp_first_order(x0, w0, slope, tau, h):
     return x1, integral
 
 
-@njit(cache=True)
+@jit
 def _riccati_positive(u0, a, b, h):
     """Exact u(h) and distance for u' = a - b u^2 from u0 >= 0 (b > 0), valid while u stays >= 0.
 
@@ -181,7 +180,7 @@ def _riccati_positive(u0, a, b, h):
     return u0 / (1.0 + b * u0 * h), math.log1p(b * u0 * h) / b, math.inf
 
 
-@njit(cache=True)
+@jit
 def _propagate_speed(u0, thrust, drag, h):
     """Exact signed speed and distance over h for u' = thrust - drag u|u| (thrust, drag held).
 
@@ -202,7 +201,7 @@ def _propagate_speed(u0, thrust, drag, h):
     return sgn * v1, sgn * d1
 
 
-@njit(cache=True)
+@jit
 def _roll_step(phi0, phidot0, phi_ss, omega, zeta, h):
     """Exact step of phi'' + 2 zeta w phi' + w^2 (phi - phi_ss) = 0 (underdamped, zeta < 1)."""
     wd = omega * math.sqrt(1.0 - zeta * zeta)
@@ -214,7 +213,7 @@ def _roll_step(phi0, phidot0, phi_ss, omega, zeta, h):
     return phi_ss + e1, edot1
 
 
-@njit(cache=True)
+@jit
 def _step_kernel(h, x, y, heading, course, r, u, n, rudder, roll, roll_rate, ordered_heading, ordered_speed,
                  rudder_order, rudder_limit, rpm_order, length, k_prime, t_prime, alpha, drift_coeff,
                  speed_loss_coeff, rudder_hard, rudder_rate, k1, helm_zeta, u_max, n_max, accel_max,
@@ -279,13 +278,13 @@ def _step_kernel(h, x, y, heading, course, r, u, n, rudder, roll, roll_rate, ord
 
 
 # -- array loops behind the public helpers ----------------------------------------------------------
-@njit(cache=True)
+@jit
 def _norrbin_loop(delta_rad, k_prime, alpha, out):
     for i in range(out.shape[0]):
         out[i] = _norrbin(delta_rad[i], k_prime[i], alpha[i])
 
 
-@njit(cache=True)
+@jit
 def _helm_loop(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, helm_zeta, k_prime, t_prime,
                length, rudder_hard, out):
     for i in range(out.shape[0]):
@@ -293,13 +292,13 @@ def _helm_loop(ordered_heading, heading, r, u, rudder_order, rudder_limit, k1, h
                        helm_zeta[i], k_prime[i], t_prime[i], length[i], rudder_hard[i])
 
 
-@njit(cache=True)
+@jit
 def _lee_loop(ordered_speed, u, rpm_order, u_max, n_max, feedback_gain, astern_rpm, out):
     for i in range(out.shape[0]):
         out[i] = _lee(ordered_speed[i], u[i], rpm_order[i], u_max[i], n_max[i], feedback_gain[i], astern_rpm[i])
 
 
-@njit(cache=True)
+@jit
 def _speed_loop(u0, thrust, drag, h, u1, dist):
     for i in range(u1.shape[0]):
         u1[i], dist[i] = _propagate_speed(u0[i], thrust[i], drag[i], h)
@@ -462,7 +461,7 @@ def propagate_speed(u0, thrust, drag, h):
     return u1.reshape(shape), dist.reshape(shape)
 
 
-@njit(cache=True)
+@jit
 def _step_block(h, S, P):
     """_step_kernel on the blocks of FleetState and FleetParams (rows in field order, checked below)."""
     _step_kernel(h, S[0], S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[8], S[9], S[10], S[11], S[12], S[13], S[14],

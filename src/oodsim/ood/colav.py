@@ -32,7 +32,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from ..kernels import jit
 
 from ..errors import UserError
 from ..units import KNOT_IN_YDS
@@ -69,7 +69,7 @@ class Weights:
     change: float = 2.0          # g: per (change of offset / 90) and per change of P (Rule 8 b: no succession of small alterations)
 
 
-@njit(cache=True)
+@jit
 def _grid_distance(grid, x0, y0, cell, x, y):
     """Distance (yd) to land at (x, y) from the chart's distance grid (0 on land, off the grid)."""
     i = int((x - x0) / cell)
@@ -79,7 +79,7 @@ def _grid_distance(grid, x0, y0, cell, x, y):
     return grid[i, j]
 
 
-@njit(cache=True)
+@jit
 def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
              k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead):
     """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
@@ -138,13 +138,13 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
     return g, s_min, x, y, psi, u, r
 
 
-@njit(cache=True)
+@jit
 def _offset_cost(off, k_off, port_f):
     """f's course part: k_off (offset / 90)^2, port alterations times port_f."""
     return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
 
 
-@njit(cache=True)
+@jit
 def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, offsets, grid, x0, y0, cell, w):
     """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
     the cheapest course offset to get under way on at the nominal speed, its proximity and shore
@@ -178,7 +178,7 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
     return best
 
 
-@njit(cache=True)
+@jit
 def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
              last_offset, last_factor, grid, x0, y0, cell, w):
     """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and

@@ -28,7 +28,7 @@ from __future__ import annotations
 import re
 
 import numpy as np
-from numba import njit
+from ..kernels import jit
 
 from .facts import ALL_ROWS, CONTACT, SHIP, Frame
 
@@ -114,13 +114,13 @@ def soundness(rules: dict[str, str], functions: dict[str, str], builtin: dict[st
     return None
 
 
-@njit(cache=True, inline="always")
+@jit(inline="always")
 def _near_risk(rg, cpa, tcpa, act_range, cpa_risk, tcpa_act, tr, tc, tt):
     """The risk flag's test on one contact's range, CPA and TCPA, widened by tr, tc, tt."""
     return rg < act_range + tr and cpa < cpa_risk + tc and -tt <= tcpa < tcpa_act + tt
 
 
-@njit(cache=True)
+@jit
 def _mark_live(codes, own, num, last, own_all, pairs, act_range, cpa_risk, tcpa_act, tol, margin, live):
     """live[r]: contact row r must be kept up to date (see the module docstring).  `last`: the rows
     as written (a risk fact exists where they meet the flag's limits)."""

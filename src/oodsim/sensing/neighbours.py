@@ -10,14 +10,14 @@ of ten times a second (molecular dynamics' neighbour list: Verlet 1967, Phys. Re
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from ..kernels import jit
 
 from .geometry import pairs_within
 
 DEFAULT_SKIN_YD = 1000.0
 
 
-@njit(cache=True)
+@jit
 def pairs_in_range(x, y, candidates, radius):
     """The rows of candidates (P, 2) whose ships' centres are within radius, in their order."""
     keep = np.empty(candidates.shape[0], np.bool_)
@@ -29,7 +29,7 @@ def pairs_in_range(x, y, candidates, radius):
     return candidates[keep]
 
 
-@njit(cache=True)
+@jit
 def moved_beyond(x, y, x0, y0, limit):
     """Has any point moved farther than limit from (x0, y0)?"""
     lim2 = limit * limit
@@ -40,7 +40,7 @@ def moved_beyond(x, y, x0, y0, limit):
     return False
 
 
-@njit(cache=True)
+@jit
 def directed_rows(candidates, n, n_own):
     """The candidates (i, j) as rows (own, other) for each end that is < n_own, sorted by own then
     other (the order of the contact rows): (2, D) int64."""
@@ -67,7 +67,7 @@ def directed_rows(candidates, n, n_own):
     return out
 
 
-@njit(cache=True)
+@jit
 def rows_in_range(x, y, rows, radius):
     """The columns of rows (2, D) whose ships' centres are within radius, in their order."""
     keep = np.empty(rows.shape[1], np.bool_)

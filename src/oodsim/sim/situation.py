@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ..kernels import jit
 
 from .. import units
 from ..ood.facts import (BIG, CONTACT, SHIP, SHORE, SHORE_RAY_REL_BEARINGS, ZONE, Frame, clean, pair_frame,
@@ -32,7 +32,7 @@ _STEPS = np.array([math.exp(float(k) * _LOG_STEP) for k in range(2048)])  # (lib
 _KNOT = units.KNOT_IN_YDS
 
 
-@njit(cache=True)
+@jit
 def quantise(v, floor):
     """Relative quantisation of one number: |v| >= floor to steps of 2 % of |v|, below it to 2 % of
     the floor; NaN and +-inf become FAR ("none")."""
@@ -47,7 +47,7 @@ def quantise(v, floor):
     return np.rint(v / step) * step
 
 
-@njit(cache=True)
+@jit
 def _angle(v):
     """Degrees in [0, 360) (v % 360); NaN stays NaN (written as BIG).  Most angles are in range
     already (bearings from the sensing kernels), and a float modulo costs ~35 ns: pass them through."""
@@ -56,7 +56,7 @@ def _angle(v):
     return v % 360.0
 
 
-@njit(cache=True)
+@jit
 def _ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y, r, out):
     for i in range(x.shape[0]):
         out[i, 0] = np.rint(x[i] / POSITION_STEP_YD) * POSITION_STEP_YD
@@ -80,7 +80,7 @@ def _ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, leng
     return out
 
 
-@njit(cache=True)
+@jit
 def _contact_rows(rng, tb, rb, ta, cpa, tcpa, intercept, other, heading, speed, out):
     for j in range(rng.shape[0]):
         out[j, 0] = quantise(rng[j], FLOOR_YD)
@@ -95,7 +95,7 @@ def _contact_rows(rng, tb, rb, ta, cpa, tcpa, intercept, other, heading, speed, 
     return out
 
 
-@njit(cache=True)
+@jit
 def _shore_rows(ahead, point_range, point_rel, rays, ray_cols, nearest, out):
     for i in range(ahead.shape[0]):
         out[i, 0] = quantise(ahead[i], FLOOR_YD)
@@ -107,7 +107,7 @@ def _shore_rows(ahead, point_range, point_rel, rays, ray_cols, nearest, out):
     return out
 
 
-@njit(cache=True)
+@jit
 def _zone_rows(center_rel, beacon_d, beacon_f, out):
     for i in range(center_rel.shape[0]):
         rel = center_rel[i]
