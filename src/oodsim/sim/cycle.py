@@ -18,7 +18,7 @@ import numpy as np
 from .. import units
 from ..ood.facts import CONTACT, SHIP, SHORE, ZONE, clean
 from ..sensing import geometry
-from ..sensing.geometry import kernel
+from ..kernels import kernel
 from ..sensing.hulls import BOW_FRACTION
 from ..sensing.shore import BEAM_CUTOFF_DEG, DR_LENGTH_YD, LOOKAHEAD_YD, RAYS_REL_DEG, _ray_angles
 from .situation import _contact_rows, _ship_rows, _shore_rows, _zone_rows, ray_columns
