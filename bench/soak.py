@@ -12,7 +12,7 @@ import argparse
 import json
 import time
 
-from oodsim.benchmark.command import peak_rss_mb
+from oodsim.benchmark.resources import peak_rss_mb
 from oodsim.benchmark.traffic import traffic_scenario
 from oodsim.sim.simulation import SimOptions, Simulation
 

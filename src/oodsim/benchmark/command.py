@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
-import platform
-import resource
 import sys
 import time
 from pathlib import Path
 
 from ..errors import UserError
+from .resources import machine as _machine
+from .resources import peak_rss_mb
 from .traffic import traffic_scenario
 
 BASELINE = Path(__file__).resolve().parents[3] / "bench" / "baseline.py"
@@ -60,11 +60,6 @@ def _load_baseline():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-def peak_rss_mb() -> float:
-    """Peak resident set size of this process (Linux ru_maxrss is in KiB)."""
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def time_phases(sim) -> dict:
@@ -172,10 +167,6 @@ def _timed_run(sim, args, label: str):
     if bar:
         bar.close()
     return wall, acc
-
-
-def _machine() -> str:
-    return f"{platform.processor() or platform.machine()}, {platform.system()} {platform.release()}"
 
 
 def _run_scenario(args, scenario) -> int:

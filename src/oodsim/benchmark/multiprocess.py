@@ -47,7 +47,7 @@ def _worker(k: int, parts: int, ships: int, duration: float, physics_hz: float, 
     from ..geo import Frame
     from ..sim.simulation import SimOptions, Simulation
     from ..world.scenario import OPEN_WATER_ORIGIN
-    from .command import peak_rss_mb
+    from .resources import peak_rss_mb
     from .traffic import traffic_scenario
 
     scenario = traffic_scenario(ships, seed=seed, duration=duration)

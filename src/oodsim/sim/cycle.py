@@ -16,9 +16,9 @@ from collections import namedtuple
 import numpy as np
 
 from .. import units
+from ..kernels import kernel
 from ..ood.facts import CONTACT, SHIP, SHORE, ZONE, clean
 from ..sensing import geometry
-from ..kernels import kernel
 from ..sensing.hulls import BOW_FRACTION
 from ..sensing.shore import BEAM_CUTOFF_DEG, DR_LENGTH_YD, LOOKAHEAD_YD, RAYS_REL_DEG, _ray_angles
 from .situation import _contact_rows, _ship_rows, _shore_rows, _zone_rows, ray_columns
@@ -32,11 +32,22 @@ _EMPTY_C = np.empty((1, 2))
 _EMPTY_B = np.empty((0, 2))
 
 
+# ---------------------------------------------------------------- cycle_kernel's inputs, by name
+Fleet = namedtuple("Fleet", "max_speed length beam td")  # particulars (N,): knots, yards, yards, yards
+Shore = namedtuple("Shore", "on grid index edges vertex_segments angles ray_cols lookahead dr_length cutoff")
+Shore.__doc__ = """The chart's edge grid (on: there is a chart) and the shore rays: angles, the frame columns
+of the rays, look-ahead and DR-line length (yards), beam cut-off (degrees)."""
+Zones = namedtuple("Zones", "on grid index edges group n_groups centers beacons beacon_d beacon_f")
+Zones.__doc__ = """The zones' edge grid (on: the chart has zones), centres, beacons and the indices of
+beacons D and F among them (-1: none)."""
+CycleBuffers = namedtuple("CycleBuffers", "ship has_goal ids con shore zidx zone pairs aground info")
+CycleBuffers.__doc__ = """cycle_kernel's outputs: ship rows and has-goal, contact ids and rows, shore rows,
+zone index and rows, overlapping hull pairs, aground, and `info` (contacts, pairs, nearest, aground)."""
+
+
 @kernel
-def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, beam, td, goal_x, goal_y, r,
-                 kts, max_range, chart, angles, lookahead, dr_length, cutoff, grid, index, edges, vertex_segments,
-                 ray_cols, zones, zgrid, zindex, zedges, zgroup, zn_groups, centers, beacons, beacon_d, beacon_f,
-                 bow, out):
+def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_y, r, fleet, shore, zones, kts,
+                 max_range, bow, out):
     """Everything a decision cycle computes from the fleet state, for N ships of our own, into the
     buffers of `out` (a CycleBuffers): ship rows and has-goal, contact ids and rows, shore rows, zone
     index and rows, overlapping hull pairs, aground, and in `info` the number of contacts, the number
@@ -44,14 +55,14 @@ def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, le
 
     The rows are those of sim/situation.py, NaN/inf cleaned; the sensing is geometry's contacts_kernel
     (dense), shore_kernel and zone_kernel; the incidents hull_pairs_kernel (dense) and aground_kernel,
-    pointed hulls."""
+    pointed hulls (`bow` the entrance's share of the length)."""
     n = x.shape[0]
     speed = np.empty(n)
     for i in range(n):
         speed[i] = u[i] / kts
         out.has_goal[i] = np.isfinite(goal_x[i])
-    clean(_ship_rows(x, y, heading, u, ordered_heading, ordered_speed, max_speed, length, td, goal_x, goal_y, r,
-                     out.ship))
+    clean(_ship_rows(x, y, heading, u, ordered_heading, ordered_speed, fleet.max_speed, fleet.length, fleet.td,
+                     goal_x, goal_y, r, out.ship))
     ids, f = geometry.contacts_kernel(x, y, heading, speed, kts, max_range, geometry.NO_PAIRS, True,
                                       x.shape[0])
     m = ids.shape[1]
@@ -64,51 +75,63 @@ def cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, max_speed, le
         for i in range(n):
             for j in range(i + 1, n):
                 nearest = min(nearest, math.hypot(x[j] - x[i], y[j] - y[i]))
-    na = angles.shape[0]
-    if chart:
-        sf, _, _ = geometry.shore_kernel(x, y, heading, angles, lookahead, dr_length, cutoff, grid, index, edges,
-                                         vertex_segments)
-        clean(_shore_rows(sf[0], sf[na + 6], sf[na + 7], sf[1:na].T, ray_cols, sf[na], out.shore))
-        out.aground[:] = geometry.aground_kernel(x, y, heading, length, beam, True, bow, grid, index, edges)
+    na = shore.angles.shape[0]
+    if shore.on:
+        sf, _, _ = geometry.shore_kernel(x, y, heading, shore.angles, shore.lookahead, shore.dr_length, shore.cutoff,
+                                         shore.grid, shore.index, shore.edges, shore.vertex_segments)
+        clean(_shore_rows(sf[0], sf[na + 6], sf[na + 7], sf[1:na].T, shore.ray_cols, sf[na], out.shore))
+        out.aground[:] = geometry.aground_kernel(x, y, heading, fleet.length, fleet.beam, True, bow, shore.grid,
+                                                 shore.index, shore.edges)
     else:
         out.aground[:] = False
     aground = 0
     for i in range(n):
         aground += out.aground[i]
-    if zones:
-        zidx, zf = geometry.zone_kernel(x, y, heading, zgrid, zindex, zedges, zgroup, zn_groups, centers, beacons)
+    if zones.on:
+        zidx, zf = geometry.zone_kernel(x, y, heading, zones.grid, zones.index, zones.edges, zones.group,
+                                        zones.n_groups, zones.centers, zones.beacons)
         out.zidx[:] = zidx
         zero = np.zeros(n)
-        clean(_zone_rows(zf[3], zf[5 + beacon_d] if beacon_d >= 0 else zero,
-                         zf[5 + beacon_f] if beacon_f >= 0 else zero, out.zone))
-    pairs = geometry.hull_pairs_kernel(x, y, heading, length, beam, True, bow, geometry.NO_PAIRS, True)
+        clean(_zone_rows(zf[3], zf[5 + zones.beacon_d] if zones.beacon_d >= 0 else zero,
+                         zf[5 + zones.beacon_f] if zones.beacon_f >= 0 else zero, out.zone))
+    pairs = geometry.hull_pairs_kernel(x, y, heading, fleet.length, fleet.beam, True, bow, geometry.NO_PAIRS, True)
     out.pairs[:pairs.shape[0]] = pairs
     out.info[0], out.info[1], out.info[2], out.info[3] = m, pairs.shape[0], nearest, aground
 
 
-CycleBuffers = namedtuple("CycleBuffers", "ship has_goal ids con shore zidx zone pairs aground info")
-
-
 # ---------------------------------------------------------------- packing: few arguments per call
-# A numba call costs ~60 ns per array argument; cycle_kernel has 46.  The static ones (chart grids,
-# fleet dimensions, scalars) and the output buffers travel as a few flat arrays instead, cut back
-# into views inside the compiled code (piece1/piece2), so a call passes 14.
+# A numba call costs ~60 ns per array argument.  The static inputs (chart grids, fleet particulars,
+# scalars) and the output buffers travel as a few flat arrays, one per dtype, each with its layout of
+# (start, length) pairs; the layouts below name their pieces (FLOATS.grid is piece 0 of the float
+# array), and both sides cut the pieces out by those names: FusedCycle packs them, packed_cycle and
+# buffers unpack them into the named groups above.  So a call passes 19 arguments.
 
-def pack(pieces, dtype) -> tuple[np.ndarray, np.ndarray]:
-    """Flat array of the pieces (raveled, in order) and their (start, length) pairs."""
-    arrs = [np.ascontiguousarray(p, dtype=dtype).reshape(-1) for p in pieces]
-    lay = np.zeros(2 * len(arrs), np.int64)
+
+def layout(name: str, fields: str):
+    """The pieces of one packed array, numbered in order: a namedtuple of ints (numba freezes it)."""
+    cls = namedtuple(name, fields)
+    return cls(*range(len(cls._fields)))
+
+
+FLOATS = layout("Floats", "grid edges angles zone_grid zone_edges centers beacons max_speed length beam td scalars")
+FLOAT_SCALARS = layout("FloatScalars", "kts max_range lookahead dr_length cutoff bow")  # FLOATS.scalars
+INTS = layout("Ints", "index vertex_segments ray_cols zone_index zone_group scalars")
+INT_SCALARS = layout("IntScalars", "chart zones n_groups beacon_d beacon_f")  # INTS.scalars
+OUT_FLOATS = layout("OutFloats", "ship con shore zone info")
+OUT_INTS = layout("OutInts", "ids zidx pairs")
+OUT_BOOLS = layout("OutBools", "has_goal aground")
+
+
+def pack(lay, pieces: dict, dtype) -> tuple[np.ndarray, np.ndarray]:
+    """Flat array of the pieces named by layout `lay` (raveled, in its order) and their (start, length) pairs."""
+    assert set(pieces) == set(lay._fields), sorted(set(pieces) ^ set(lay._fields))
+    arrs = [np.ascontiguousarray(pieces[name], dtype=dtype).reshape(-1) for name in lay._fields]
+    spans = np.zeros(2 * len(arrs), np.int64)
     start = 0
     for k, a in enumerate(arrs):
-        lay[2 * k], lay[2 * k + 1] = start, a.shape[0]
+        spans[2 * k], spans[2 * k + 1] = start, a.shape[0]
         start += a.shape[0]
-    return (np.concatenate(arrs) if arrs else np.empty(0, dtype)), lay
-
-
-def _piece_view(flat, lay, k, cols=None):
-    """Piece k of a packed array as a view (rows of `cols` if given): piece1/piece2 in Python."""
-    a = flat[lay[2 * k]:lay[2 * k] + lay[2 * k + 1]]
-    return a if cols is None else a.reshape(-1, cols)
+    return (np.concatenate(arrs) if arrs else np.empty(0, dtype)), spans
 
 
 @kernel
@@ -123,28 +146,54 @@ def piece2(flat, lay, k, cols):
     return piece1(flat, lay, k).reshape((lay[2 * k + 1] // cols, cols))
 
 
-# float pieces: 0 grid, 1 edges, 2 angles, 3 zone grid, 4 zone edges, 5 centres, 6 beacons, 7 max speed,
-# 8 length, 9 beam, 10 tactical diameter, 11 scalars (kts, range, lookahead, DR length, cutoff, bow);
-# int pieces: 0 grid index, 1 vertex segments, 2 ray columns, 3 zone index, 4 zone groups,
-# 5 scalars (chart?, zones?, zone groups, beacon D, beacon F);
-# outputs: float 0 ship, 1 contacts, 2 shore, 3 zone, 4 info; int 0 ids, 1 zone index, 2 pairs;
-# bool 0 has goal, 1 aground.
+@kernel
+def buffers(of, lof, oi, loi, ob, lob, n):
+    """The CycleBuffers of n ships as views of the packed output arrays (from Python too: the same views)."""
+    F, I, B = OUT_FLOATS, OUT_INTS, OUT_BOOLS  # noqa: E741
+    return CycleBuffers(ship=piece2(of, lof, F.ship, _NS),
+                        has_goal=piece1(ob, lob, B.has_goal),
+                        ids=piece2(oi, loi, I.ids, max(n * (n - 1), 1)),
+                        con=piece2(of, lof, F.con, _NC),
+                        shore=piece2(of, lof, F.shore, _NSH),
+                        zidx=piece1(oi, loi, I.zidx),
+                        zone=piece2(of, lof, F.zone, _NZ),
+                        pairs=piece2(oi, loi, I.pairs, 2),
+                        aground=piece1(ob, lob, B.aground),
+                        info=piece1(of, lof, F.info))
+
 
 @kernel
 def packed_cycle(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_y, r, sf, lf, si, li, of, lof,
                  oi, loi, ob, lob):
-    """cycle_kernel with its static arguments and buffers cut out of packed arrays."""
-    sc, ic = piece1(sf, lf, 11), piece1(si, li, 5)
-    n = x.shape[0]
-    out = CycleBuffers(piece2(of, lof, 0, _NS), piece1(ob, lob, 0), piece2(oi, loi, 0, max(n * (n - 1), 1)),
-                       piece2(of, lof, 1, _NC), piece2(of, lof, 2, _NSH), piece1(oi, loi, 1), piece2(of, lof, 3, _NZ),
-                       piece2(oi, loi, 2, 2), piece1(ob, lob, 1), piece1(of, lof, 4))
-    cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, piece1(sf, lf, 7), piece1(sf, lf, 8),
-                 piece1(sf, lf, 9), piece1(sf, lf, 10), goal_x, goal_y, r, sc[0], sc[1], ic[0] != 0, piece1(sf, lf, 2),
-                 sc[2], sc[3], sc[4], piece1(sf, lf, 0), piece1(si, li, 0), piece2(sf, lf, 1, 4),
-                 piece2(si, li, 1, 2), piece1(si, li, 2), ic[1] != 0, piece1(sf, lf, 3), piece1(si, li, 3),
-                 piece2(sf, lf, 4, 4), piece1(si, li, 4), ic[2], piece2(sf, lf, 5, 2), piece2(sf, lf, 6, 2), ic[3],
-                 ic[4], sc[5], out)
+    """cycle_kernel with its static inputs and buffers cut out of the packed arrays, by name."""
+    F, I, FS, IS = FLOATS, INTS, FLOAT_SCALARS, INT_SCALARS  # noqa: E741
+    sc, ic = piece1(sf, lf, F.scalars), piece1(si, li, I.scalars)
+    fleet = Fleet(max_speed=piece1(sf, lf, F.max_speed),
+                  length=piece1(sf, lf, F.length),
+                  beam=piece1(sf, lf, F.beam),
+                  td=piece1(sf, lf, F.td))
+    shore = Shore(on=ic[IS.chart] != 0,
+                  grid=piece1(sf, lf, F.grid),
+                  index=piece1(si, li, I.index),
+                  edges=piece2(sf, lf, F.edges, 4),
+                  vertex_segments=piece2(si, li, I.vertex_segments, 2),
+                  angles=piece1(sf, lf, F.angles),
+                  ray_cols=piece1(si, li, I.ray_cols),
+                  lookahead=sc[FS.lookahead],
+                  dr_length=sc[FS.dr_length],
+                  cutoff=sc[FS.cutoff])
+    zones = Zones(on=ic[IS.zones] != 0,
+                  grid=piece1(sf, lf, F.zone_grid),
+                  index=piece1(si, li, I.zone_index),
+                  edges=piece2(sf, lf, F.zone_edges, 4),
+                  group=piece1(si, li, I.zone_group),
+                  n_groups=ic[IS.n_groups],
+                  centers=piece2(sf, lf, F.centers, 2),
+                  beacons=piece2(sf, lf, F.beacons, 2),
+                  beacon_d=ic[IS.beacon_d],
+                  beacon_f=ic[IS.beacon_f])
+    cycle_kernel(x, y, heading, u, ordered_heading, ordered_speed, goal_x, goal_y, r, fleet, shore, zones,
+                 sc[FS.kts], sc[FS.max_range], sc[FS.bow], buffers(of, lof, oi, loi, ob, lob, x.shape[0]))
 
 
 class FusedCycle:
@@ -178,24 +227,24 @@ class FusedCycle:
         assert _NSH == 4 + len(ray_cols)
         self._ships = self._contacts = self._shore = self._zones = None  # last cycle's frames
         self._goals = self._pairs = self._zi = None
-        scalars = [units.KNOT_IN_YDS, float(sim.opt.sensor_range_yd), LOOKAHEAD_YD, DR_LENGTH_YD, BEAM_CUTOFF_DEG,
-                   BOW_FRACTION]
-        self.sf, self.lf = pack([grid, edges, angles, zgrid, zedges, centers, beacons, f.max_speed,
-                                 f.params.length_yd, f.params.beam_yd, f.tactical_diameter, scalars], np.float64)
-        self.si, self.li = pack([index, vseg, ray_cols, zindex, zgroup,
-                                 [int(self.chart), int(self.zones), zn, bd, bf]], np.int64)
+        scalars = dict(kts=units.KNOT_IN_YDS, max_range=float(sim.opt.sensor_range_yd), lookahead=LOOKAHEAD_YD,
+                       dr_length=DR_LENGTH_YD, cutoff=BEAM_CUTOFF_DEG, bow=BOW_FRACTION)
+        self.sf, self.lf = pack(FLOATS, dict(
+            grid=grid, edges=edges, angles=angles, zone_grid=zgrid, zone_edges=zedges, centers=centers,
+            beacons=beacons, max_speed=f.max_speed, length=f.params.length_yd, beam=f.params.beam_yd,
+            td=f.tactical_diameter, scalars=[scalars[k] for k in FLOAT_SCALARS._fields]), np.float64)
+        int_scalars = dict(chart=int(self.chart), zones=int(self.zones), n_groups=zn, beacon_d=bd, beacon_f=bf)
+        self.si, self.li = pack(INTS, dict(
+            index=index, vertex_segments=vseg, ray_cols=ray_cols, zone_index=zindex, zone_group=zgroup,
+            scalars=[int_scalars[k] for k in INT_SCALARS._fields]), np.int64)
         pairs = n * (n - 1)
-        self.of, self.lof = pack([np.zeros((n, _NS)), np.zeros((pairs, _NC)),
-                                  np.zeros((n, _NSH)), np.zeros((n, _NZ)),
-                                  np.zeros(4)], np.float64)
-        self.oi, self.loi = pack([np.zeros((2, max(pairs, 1))), np.full(n, -1), np.zeros((pairs // 2, 2))], np.int64)
-        self.ob, self.lob = pack([np.zeros(n), np.zeros(n)], np.bool_)
-        v = _piece_view
-        self.out = CycleBuffers(v(self.of, self.lof, 0, _NS), v(self.ob, self.lob, 0),
-                                v(self.oi, self.loi, 0, max(pairs, 1)), v(self.of, self.lof, 1, _NC),
-                                v(self.of, self.lof, 2, _NSH), v(self.oi, self.loi, 1),
-                                v(self.of, self.lof, 3, _NZ), v(self.oi, self.loi, 2, 2),
-                                v(self.ob, self.lob, 1), v(self.of, self.lof, 4))
+        self.of, self.lof = pack(OUT_FLOATS, dict(ship=np.zeros((n, _NS)), con=np.zeros((pairs, _NC)),
+                                                  shore=np.zeros((n, _NSH)), zone=np.zeros((n, _NZ)),
+                                                  info=np.zeros(4)), np.float64)
+        self.oi, self.loi = pack(OUT_INTS, dict(ids=np.zeros((2, max(pairs, 1))), zidx=np.full(n, -1),
+                                                pairs=np.zeros((pairs // 2, 2))), np.int64)
+        self.ob, self.lob = pack(OUT_BOOLS, dict(has_goal=np.zeros(n), aground=np.zeros(n)), np.bool_)
+        self.out = buffers(self.of, self.lof, self.oi, self.loi, self.ob, self.lob, n)
 
     def run(self) -> CycleBuffers:
         """cycle_kernel on the present state; the buffers (rewritten by the next call)."""
