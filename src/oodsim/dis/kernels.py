@@ -2,8 +2,8 @@
 
 At thousands of entities a step's numpy version spent most of its time in stacks of 3 x 3 matrix
 products (tens of ms for 5,000 entities); these loops do the same arithmetic per entity without the
-temporaries.  Every kernel lives in this one file (numba's cache checks a kernel against its own file
-only) and calls no kernel of another file.
+temporaries.  The kernels call none of another file (they could: oodsim.kernels keys the cache on
+every file a kernel depends on).
 
 Conventions as in deadreckon.py (IEEE 1278.1-2012 Annex E): C is the ECEF -> body direction-cosine
 matrix, DR algorithm 1 static, 3/4 rotating, 4/5 accelerating; positions in ECEF metres.
