@@ -36,7 +36,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from ..kernels import jit
 
 from ..errors import UserError
 from ..units import KNOT_IN_YDS
@@ -77,7 +77,7 @@ class Weights:
     hold: float = 3.0            # mu: a stand-on vessel leaving her course (per alter) or slowing (per unit of P) (Rule 17 a i)
 
 
-@njit(cache=True)
+@jit
 def _grid_distance(grid, x0, y0, cell, x, y):
     """Distance (yd) to land at (x, y) from the chart's distance grid (0 on land, off the grid)."""
     i = int((x - x0) / cell)
@@ -87,7 +87,7 @@ def _grid_distance(grid, x0, y0, cell, x, y):
     return grid[i, j]
 
 
-@njit(cache=True)
+@jit
 def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
              k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side):
     """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
@@ -153,13 +153,13 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
     return g, s_min, x, y, psi, u, r
 
 
-@njit(cache=True)
+@jit
 def _offset_cost(off, k_off, port_f):
     """f's course part: k_off (offset / 90)^2, port alterations times port_f."""
     return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
 
 
-@njit(cache=True)
+@jit
 def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, w):
     """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
     nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
@@ -190,7 +190,7 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, w):
     return worst, total, nearest, nearest_i
 
 
-@njit(cache=True)
+@jit
 def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0, y0, cell,
                     w):
     """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
@@ -228,7 +228,7 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
     return best + w[11]  # and the change of speed that getting under way again will be (g)
 
 
-@njit(cache=True)
+@jit
 def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
              last_offset, last_factor, grid, x0, y0, cell, w):
     """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and
