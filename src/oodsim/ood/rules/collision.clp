@@ -455,10 +455,9 @@
 
 ;;; ---------------------------------------------------------------- shore turns and contacts
 ;;; Beyond the seed (Rule 8 a, good seamanship): a shore or zone turn is chosen from the chart
-;;; alone, and outranks the stand-on vessel's hold and a contact not yet classified.  Turning from
-;;; the chart alone turned ships across the bow of a contact (lake seed 6: the carrier's zone turn
-;;; 54 degrees to starboard across the bow of the oiler she was passing starboard to starboard at
-;;; 1,300 yd; collision).  These helpers let shoreline.clp keep its turns clear of contacts.
+;;; alone, and outranks the stand-on vessel's hold and a contact not yet classified.  A turn chosen
+;;; from the chart alone can cross a contact's bow: these helpers let shoreline.clp keep its turns
+;;; clear of contacts (docs/incidents.md, 'Shore and zone rules': a zone turn across a contact's bow).
 (deffunction contacts-cpa-min "The nearest approach (yd) of own ship ?o's contacts if she steered
   ?h at ?s kt, and that contact: (create$ yd other), over the contacts nearer than ?within yd.
   For a contact closing within ?horizon s (0 <= TCPA < ?horizon) its CPA, else its present range;
@@ -474,18 +473,19 @@
 
 (deffunction turn-into-contact "TRUE if own ship ?o steering ?to at ?s kt instead of ?from would
   bring a contact nearer than 2 x cpa-risk and closing within tcpa-act inside cpa-danger, and
-  nearer than on ?from (by more than 5 yd).  Not for contacts farther off: the cruiser's zone turn
-  was set aside for a carrier 9,900 yd away, and the changed tracks grounded the oiler (lake seed 8)."
+  nearer than on ?from (by more than 5 yd).  Not for contacts farther off: setting a turn aside for
+  a distant contact changes the tracks for no present danger (docs/incidents.md, 'Shore and zone
+  rules': a zone turn set aside for a far contact)."
   (?o ?from ?to ?s)
   (bind ?c (nth$ 1 (contacts-cpa-min ?o ?to ?s ?*tcpa-act* (* 2.0 ?*cpa-risk*))))
   (and (< ?c ?*cpa-danger*) (< ?c (- (nth$ 1 (contacts-cpa-min ?o ?from ?s ?*tcpa-act* (* 2.0 ?*cpa-risk*))) 5.0))))
 
 (deffunction shore-side-clear-of-contacts "Signed shore turn for ?o heading ?h at ?s kt: ?tu, or the
   open-side turn to the other side (open-turn-on) when ?tu would bring a contact closing within
-  tcpa-stand-on inside cpa-danger (a CPA further off leaves COLREG time to act: the oiler turned
-  toward the shore for a cruiser 10,000 yd off and grounded, lake seed 7), the other side's
-  turning circle fits (turn-fits), its ray is clear beyond ?need (open water) and its turn passes
-  every contact farther off (by cpa-danger / 4)."
+  tcpa-stand-on inside cpa-danger (a CPA further off leaves COLREG time to act, and a turn moved
+  toward the shore for it can ground her), the other side's turning circle fits (turn-fits), its
+  ray is clear beyond ?need (open water) and its turn passes every contact farther off (by
+  cpa-danger / 4) (docs/incidents.md, 'Shore and zone rules': a shore turn moved for a far contact)."
   (?o ?h ?s ?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
   (bind ?c (nth$ 1 (contacts-cpa-min ?o (norm360 (+ ?h ?tu)) ?s ?*tcpa-stand-on* ?*act-range*)))
   (if (>= ?c ?*cpa-danger*) then (return ?tu))

@@ -90,10 +90,9 @@
           (fmt-deg ?target) (why-shore-contact ?o ?h ?v ?tu0 ?tu)
           (if (>= ?stop 0.0) then (format nil "; %s yd ahead, her turn does not fit: stop" (fmt-yd ?a)) else "")))
 
-;; Beyond the seed: a channel beacon may lie abaft her beam -- the oiler coming down the west shore
-;; into the channel's west end passed close by beacon F and was told to steer at it, 141 degrees to
-;; port, with the shore 1,130 yd ahead; the beam ray was clear, her turn was not (lake seed 36, aground
-;; at t = 3,445 s).  A beacon turn over 90 degrees must fit her turn.
+;; Beyond the seed: a channel beacon may lie abaft her beam, where a clear beam ray says nothing of
+;; her turn: a beacon turn over 90 degrees must fit her turning circle (docs/incidents.md, 'Shore and
+;; zone rules': beacon abaft the beam).
 (deffunction beacon-turn-fits "TRUE if a channel-beacon turn ?tu (deg signed) is at most 90 degrees,
   or her turn to that side fits (turn-fits)."
   (?tu ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
@@ -168,9 +167,9 @@
 
 (defrule shore-forget-turn
   "An order with a heading from any other rule (COLREG, resume, zone, transit): forget the shore turn,
-   it is no longer under way.  Kept, it made a COLREG resume to the same heading an hour later look
-   like a shore turn, and not-reversing turned the carrier 90 degrees to port onto the island's NE
-   face, the side whose turn did not fit (lake seed 95, aground at t = 5,167 s)."
+   it is no longer under way.  Kept, it makes a later order to the same heading look like a shore
+   turn, which not-reversing then holds to its side, fitting or not (docs/incidents.md, 'Shore and
+   zone rules': a stale shore-turn memory)."
   (declare (salience (- ?*select* 10)))
   (order (ship ?o) (heading ?h&:(>= ?h 0.0)) (rules $? ?last))
   (test (not (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side))))

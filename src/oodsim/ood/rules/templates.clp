@@ -298,9 +298,9 @@
 ;; advance of 0.96 TD for every class at any speed (CV 1,202 yd of a 1,255-yd TD at 7.5 kt), a
 ;; transfer of 0.46 TD at 90 degrees.  That path (a run of advance - TD/2, then a circle of diameter
 ;; TD) crosses the 30-degree ray at 1.12 TD (about where she has turned 90 degrees), the 60-degree
-;; ray at 1.13 TD (turned 170) and the beam at TD.  The old test, the circle from her position
-;; (TD * sin b: 0.5 TD on the 30-degree ray), let the carrier turn toward a point of the island
-;; 1,405 yd on her starboard bow and ground on it (lake seeds 14, 82; scenario lake-cv-channel-mouth).
+;; ray at 1.13 TD (turned 170) and the beam at TD.  A circle from her position (TD * sin b: 0.5 TD
+;; on the 30-degree ray) is not her path: it passes a point of land her advance reaches
+;; (docs/incidents.md, 'Shore and zone rules': her turning path, not a circle).
 (deffunction turn-fits "TRUE if a turn to side ?side (+1 starboard, -1 port) fits a ship of tactical
   diameter ?td: the 30/60/90-degree rays on that side clear shore-fit-factor * ?td * 1.1, 1.15 and 1.0
   (where her turning path, advance 0.96 TD, crosses them)."
@@ -311,12 +311,9 @@
    else (and (>= ?p30 (* 1.1 ?m)) (>= ?p60 (* 1.15 ?m)) (>= ?p90 ?m))))
 
 ;; Beyond the seed: a fresh open-side turn when no ray on that side is clear beyond the need goes
-;; to the ray with the most open water, not the whole 90 degrees.  The oiler steering down the
-;; channel west of the island, the island's west face 807 yd on her port bow (shore-bow-near-flag),
-;; 2,900 yd of water ahead, was turned 90 degrees to starboard onto the lake's west shore 1,220 yd
-;; abeam (her 30-degree ray had 2,400 yd): after her advance and transfer the shore was 850 yd ahead,
-;; no turn fitted, and from 12 kt her head reach is 1,580 yd -- aground (lake seeds 21 and 24, the
-;; mirror image going north; the same 90 degrees took her into the pocket of seed 36).
+;; to the ray with the most open water, not the whole 90 degrees: the whole turn can take her onto a
+;; nearer shore abeam, where after her advance no turn fits and her head reach is longer than the
+;; water ahead (docs/incidents.md, 'Shore and zone rules': the whole 90 onto the far shore).
 (deffunction open-turn-most "Signed turn (deg) to side ?side (+1 starboard, -1 port): the smallest of
   30/60/90 whose ray is clear beyond ?need, else the one whose ray is clear farthest (the wider
   on a tie): a turn toward a nearer shore than another would leaves her less room to turn again."
@@ -331,11 +328,9 @@
 ;; Beyond the seed: a turn of 30 or 60 degrees onto open water does not sweep the whole circle that
 ;; turn-fits checks.  Her path (a run of advance - TD/2, then the circle) turned 60 degrees is 0.93 TD
 ;; out at 16 degrees, and its straight leg crosses the 30-degree ray 1.3 TD out; turned 30, 0.71 TD
-;; ahead.  The carrier in the channel south of the island, heading 229 at 15 kt, the island's face
-;; 1,272 yd on her starboard beam (no 90-degree turn fitted either side) and the channel open on her
-;; starboard 60-degree ray, was turned away from the island 90 degrees to port onto the lake's south
-;; shore, stopped inside her head reach and grounded (lake seed 154, scenario
-;; lake-cv-bay-stop-south-shore).
+;; ahead.  When no whole turn fits either side, such a shorter turn whose path fits decides the side,
+;; not a whole turn away onto a shore inside her head reach (docs/incidents.md, 'Shore and zone
+;; rules': a shorter turn onto open water).
 (deffunction clears-turned-60 "TRUE if a 30-degree ray ?r30 clears where her path turned 60 degrees
   crosses it: beyond 1.3 * shore-fit-factor * ?td."
   (?r30 ?td)
@@ -375,11 +370,9 @@
 ;; Beyond the seed: a ship already swinging is on her circle.  turn-fits assumes she starts from a
 ;; steady course (a run of half a TD before the circle); a ship turning at r deg/s at v kt is on a
 ;; circle of radius R = v / r from where she is, which crosses the ray b degrees off her bow at
-;; 2 R sin b.  The oiler swinging to starboard at 0.7 deg/s for COLREG past the island's SE tip (rays
-;; 1,220 yd at 30 degrees, clear beyond) was turned back to port by the shore rules -- the point 5
-;; degrees on her starboard bow, away from it -- and her swing carried her onto it (lake seed 48); the
-;; carrier swinging at 0.55 deg/s with 1,815 yd on her 30-degree ray (turn-fits wants 1,837) likewise
-;; (seed 69).
+;; 2 R sin b.  When that circle fits, a shore turn back against her swing only lets the swing carry
+;; her on toward the point she was turning from (docs/incidents.md, 'Shore and zone rules': a swing
+;; carried onto the island).
 (deffunction swing-fits "TRUE if she swings to side ?side (+1 starboard, -1 port) at ?rate deg/s
   (signed, at least shore-swing-min-rate) and the circle of radius ?speed / ?rate from where she is
   fits: the 30/60/90-degree rays on that side clear shore-fit-factor * 2 R sin b."
@@ -392,8 +385,8 @@
 
 ;; Beyond the seed: the longest ray may be a beam ray sliding past the point of land that raised
 ;; the alarm; turning to that side swings her bow across the point, and her advance carries her onto
-;; it (lake seeds 4 and 6, the island's NW corner).  When both circles fit (or neither), turn away
-;; from the nearest shore point forward of the beam if it is inside the limit.
+;; it.  When both circles fit (or neither), turn away from the nearest shore point forward of the
+;; beam if it is inside the limit (docs/incidents.md, 'Shore and zone rules': the island's NW corner).
 (deffunction shore-away-side "+1 (starboard) or -1 (port): away from the nearest shore point
   forward of the beam (?fwd yd at ?fwd-rel deg relative) when it is nearer than ?lim and more than
   shore-away-min-rel degrees off the bow; else 0."
@@ -422,11 +415,9 @@
    else (if (< ?a 90.0) then (min ?r60 ?r90) else ?r90)))))
 
 ;; Beyond the seed: a shore turn under way is re-evaluated on its own side (shore-open-turn), and
-;; open-turn-on gives the whole 90 degrees when no ray on that side is clear beyond the need.  In the
-;; channel south of the island, the carrier swinging to starboard for 290 (the channel's axis) with
-;; the island's face on her starboard bow (the 60-degree ray 1,044 and 1,350 yd) and 4,093 and 4,175
-;; yd of water on her 30-degree ray (the need 4,176) was turned 90 degrees to starboard onto the
-;; face, and grounded (lake seeds 30 and 76 with fitting-side).
+;; open-turn-on gives the whole 90 degrees when no ray on that side is clear beyond the need; with a
+;; shore on her 60-degree ray nearer than on her 30, that whole turn sweeps her onto it
+;; (docs/incidents.md, 'Shore and zone rules': a turn under way swept onto the face).
 (deffunction open-turn-within "Signed turn (deg) to side ?side for a turn under way: open-turn-on,
   but 30 degrees instead of the whole 90 when that turn does not fit (turn-fits) and the 30-degree
   ray is clear farther than the 60 and beyond where her path turned 60 crosses it (clears-turned-60):
@@ -491,9 +482,8 @@
 ;; heading: the turn is extended to ?target, the open side from where she is now.  And she does not
 ;; steady up inside her advance: with the shore ahead nearer than ?advance and less than 30 degrees
 ;; to go, her ordered heading lies between the blocked ahead ray and the 30-degree ray, which sees
-;; past a shore face she is converging on at a fine angle.  The carrier swinging to starboard past
-;; the island's south face kept an ordered 082 (the 30-degree ray clear) with the shore 600 yd ahead,
-;; eased her rudder and slid onto the face (lake seed 111, aground at t = 3,172 s).
+;; past a shore face she is converging on at a fine angle (docs/incidents.md, 'Shore and zone rules':
+;; steadied inside her advance).
 (deffunction shore-steer-or-keep "Like steer-or-keep for a shore turn: a turn under way toward ?target
   is kept only if her ordered heading turns at least as far (or 75 degrees or more: no wider ray to
   look along), or the ray nearest the ordered heading
