@@ -28,6 +28,8 @@ first stop order, so planning again does not start the wait again.
 
 Everything is read from own ship's facts and her contacts (what she perceives): never another
 ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.
+The prediction and cost kernels are in ood/colav_predict.py; this module holds the planner, its
+weights, the why and the CLIPS host function.
 """
 
 from __future__ import annotations
@@ -36,10 +38,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ..kernels import jit
 
 from ..errors import UserError
 from ..units import KNOT_IN_YDS
+from .colav_predict import evaluate
 
 # Role codes the rules pass for a contact (colav-plan's argument pairs: other code).
 ROLE_CODES = {
@@ -75,220 +77,6 @@ class Weights:
     small_step: float = 1.0      # a course change from the present order short of `alter`, speed kept (Rule 8 b)
     stop_budget_s: float = 600.0  # L: a stop defers a passing by at most this long in all (the long-stop limit)
     hold: float = 3.0            # mu: a stand-on vessel leaving her course (per alter) or slowing (per unit of P) (Rule 17 a i)
-
-
-@jit
-def _grid_distance(grid, x0, y0, cell, x, y):
-    """Distance (yd) to land at (x, y) from the chart's distance grid (0 on land, off the grid)."""
-    i = int((x - x0) / cell)
-    j = int((y - y0) / cell)
-    if i < 0 or j < 0 or i >= grid.shape[0] or j >= grid.shape[1]:
-        return 0.0
-    return grid[i, j]
-
-
-@jit
-def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
-             k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side):
-    """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
-    the contacts on their courses from time t0; fill each contact's proximity `risk`, nearest approach
-    `dmin`, `ahead` flag (own ship ahead of her at the nearest approach) and `crossed` flag (own ship
-    crosses her course line ahead of her; `side` is scratch).  Returns (G, nearest shore, end state x, y, psi, u, r).  Her rate builds
-    toward the steady rate of her tactical circle, r = u / (TD / 2), with lag T = 0.46 TD / u (her
-    advance beyond the circle); her speed follows with the time constant tau_u (head reach / speed)."""
-    kt = KNOT_IN_YDS
-    for i in range(cx.shape[0]):
-        risk[i] = 0.0
-        dmin[i] = 1.0e12
-        ahead[i] = False
-        crossed[i] = False
-        side[i] = (x - cx[i] - cvx[i] * t0) * cvy[i] - (y - cy[i] - cvy[i] * t0) * cvx[i]
-    g = 0.0
-    s_min = 1.0e12
-    travelled = 0.0
-    for j in range(1, steps + 1):
-        tau = j * dt
-        err = (course - psi + 540.0) % 360.0 - 180.0
-        v = u * kt
-        r_max = math.degrees(v / (0.5 * td)) if td > 0.0 else 0.0
-        r_want = min(r_max, abs(err) / dt) * (1.0 if err >= 0.0 else -1.0)
-        lag = 0.46 * td / v if v > 0.1 else 1.0e9
-        lag = max(dt, min(lag, 120.0))
-        r += (r_want - r) * dt / lag
-        if abs(r) > r_max:
-            r = r_max if r > 0.0 else -r_max
-        psi = (psi + r * dt) % 360.0
-        u += (u_c - u) * min(1.0, dt / max(tau_u, dt))
-        hr = math.radians(psi)
-        step = u * kt * dt
-        x += step * math.sin(hr)
-        y += step * math.cos(hr)
-        travelled += step
-        wt = 1.0 / (1.0 + tau / t_w)
-        if grid.shape[0] > 0 and travelled <= d_g:
-            s = _grid_distance(grid, x0, y0, cell, x, y)
-            if s < s_min:
-                s_min = s
-            if s < 0.5 * length:
-                g += k_ground * wt
-            elif s < s_safe:
-                g = max(g, k_chart * wt * (s_safe / s - 1.0))
-        t = t0 + tau
-        for i in range(cx.shape[0]):
-            dx = x - (cx[i] + cvx[i] * t)
-            dy = y - (cy[i] + cvy[i] * t)
-            d = math.sqrt(dx * dx + dy * dy)
-            if d < dmin[i]:
-                dmin[i] = d
-                # own ship ahead of her (forward of her beam, on her side of travel)
-                ahead[i] = dx * cvx[i] + dy * cvy[i] > 0.0
-            lat = dx * cvy[i] - dy * cvx[i]  # which side of her course line own ship is on
-            if lat * side[i] < 0.0 and dx * cvx[i] + dy * cvy[i] > 0.0:
-                crossed[i] = True  # own ship crossed her course line ahead of her
-            side[i] = lat
-            if d < 0.5 * (length + clen[i]) + 25.0:
-                risk[i] += k_ground * wt
-            elif d < d_safe:
-                risk[i] = max(risk[i], wt * ((d_safe / d) ** 2 - 1.0))
-    return g, s_min, x, y, psi, u, r
-
-
-@jit
-def _offset_cost(off, k_off, port_f):
-    """f's course part: k_off (offset / 90)^2, port alterations times port_f."""
-    return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
-
-
-@jit
-def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, w):
-    """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
-    nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
-    at most 1, plus the speed factor it gives up): (worst, sum of proximity, nearest approach, its
-    contact index or -1)."""
-    d_safe, k_colreg, k_ahead, alter_min, k_hold = w[2], w[4], w[5], w[12], w[14]
-    worst = 0.0
-    total = 0.0
-    nearest = 1.0e12
-    nearest_i = -1
-    for i in range(risk.shape[0]):
-        c = risk[i]
-        role = crole[i]
-        if role == 6:
-            c += k_hold * moved  # keep course and speed; a speed lost for another encounter may come back
-        else:
-            if (role == 1 or role == 2 or role == 4) and off < -2.0:
-                c += k_colreg
-            if role == 1 and (crossed[i] or (ahead[i] and dmin[i] < 2.0 * d_safe)):
-                c += k_ahead  # crossing ahead of a vessel she gives way to (Rule 15)
-            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0:
-                c += k_colreg  # not readily apparent (Rule 8 b)
-        worst = max(worst, c)
-        total += risk[i]
-        if dmin[i] < nearest:
-            nearest = dmin[i]
-            nearest_i = i
-    return worst, total, nearest, nearest_i
-
-
-@jit
-def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0, y0, cell,
-                    w):
-    """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
-    the cheapest course offset to get under way on at the nominal speed, its proximity and shore
-    costs weighted from the moment she goes (deferred, not discounted), the contacts where they will
-    be then.  In a scene that stands still this is what going now costs, so waiting never wins by
-    itself; when the contacts will have passed it is small.  The wait is what is left of the stop
-    budget (own[12]: a stop defers a passing by at most that long in all, however often it is
-    planned again), so a stop that has lasted its budget costs what going now does."""
-    horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
-    k_chart, k_ground, k_off, port_f = w[6], w[7], w[8], w[9]
-    td, tau_u, length, d_g, s_safe = own[5], own[6], own[7], own[8], own[9]
-    wait = min(horizon, max(0.0, own[12])) if own.shape[0] >= 13 else horizon
-    n = cx.shape[0]
-    steps = int(horizon / dt)
-    risk = np.empty(n)
-    dmin = np.empty(n)
-    ahead = np.empty(n, dtype=np.bool_)
-    crossed = np.empty(n, dtype=np.bool_)
-    side = np.empty(n)
-    _, _, x, y, psi, u, r = _predict(own[0], own[1], own[2], own[3], own[4], nominal_course, 0.0, 0.0,
-                                     int(wait / dt), dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart, k_ground, cx,
-                                     cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side)
-    best = 1.0e300
-    for a in range(offsets.shape[0]):
-        off = offsets[a]
-        g, _, _, _, _, _, _ = _predict(x, y, psi, u, r, (nominal_course + off) % 360.0, nominal_speed,
-                                       int(wait / dt) * dt, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
-                                       k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead,
-                                       crossed, side)
-        worst, total, _, _ = _contact_costs(risk, dmin, ahead, crossed, crole, off, 1.0,
-                                            min(1.0, abs(off) / w[12]), w)
-        c = worst + 0.1 * total + g + _offset_cost(off, k_off, port_f)
-        best = min(best, c)
-    return best + w[11]  # and the change of speed that getting under way again will be (g)
-
-
-@jit
-def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
-             last_offset, last_factor, grid, x0, y0, cell, w):
-    """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and
-    to land for each: (cost, near_yd, near_who, shore_yd), each (K,).
-
-    own: x, y, heading (deg), speed (kt), turn rate (deg/s), tactical diameter (yd), speed time
-    constant (s), length (yd), shore horizon D_g (yd), s_safe (yd) and, when given, the offset and
-    speed factor of the course and speed she is ordered now (for the Rule 8 b and hold terms).  Contacts: positions (yd),
-    velocities (yd/s), lengths (yd) and role codes (ROLE_CODES).  A stop puts the passing off, it
-    does not remove it: each stop candidate also pays the cheapest way to get under way again at the
-    horizon (`_under_way_cost`)."""
-    horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
-    k_chart, k_ground = w[6], w[7]
-    k_off, port_f, k_speed, k_change, alter_min, k_small = w[8], w[9], w[10], w[11], w[12], w[13]
-    cur_off, cur_fac = (own[10], own[11]) if own.shape[0] >= 12 else (0.0, 1.0)
-    avoiding = False
-    for i in range(crole.shape[0]):
-        if crole[i] >= 1 and crole[i] != 6:
-            avoiding = True
-    px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
-                                                              own[5], own[6], own[7], own[8], own[9])
-    n = cx.shape[0]
-    steps = int(horizon / dt)
-    nk = offsets.shape[0] * factors.shape[0]
-    cost = np.empty(nk)
-    near = np.empty(nk)
-    who = np.empty(nk, dtype=np.int64)
-    shore = np.empty(nk)
-    risk = np.empty(n)
-    dmin = np.empty(n)
-    ahead = np.empty(n, dtype=np.bool_)
-    crossed = np.empty(n, dtype=np.bool_)
-    side = np.empty(n)
-    later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0,
-                            y0, cell, w) if np.any(factors == 0.0) else 0.0
-    k = 0
-    for a in range(offsets.shape[0]):
-        off = offsets[a]
-        course = (nominal_course + off) % 360.0
-        for b in range(factors.shape[0]):
-            fac = factors[b]
-            g, s_min, _, _, _, _, _ = _predict(px0, py0, psi0, u0, r0, course, nominal_speed * fac, 0.0, steps,
-                                               dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
-                                               k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk,
-                                               dmin, ahead, crossed, side)
-            step = abs((off - cur_off + 540.0) % 360.0 - 180.0)
-            kept = abs(fac - cur_fac) < 0.05
-            moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
-            worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
-                                                              moved, w)
-            f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
-            if avoiding and kept and 1.0 < step < alter_min - 1e-9:
-                f += k_small  # each alteration readily apparent: hold it, or change by alter or more
-            ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
-            cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
-            near[k] = nearest
-            who[k] = nearest_i
-            shore[k] = s_min
-            k += 1
-    return cost, near, who, shore
 
 
 def distance_grid(chart, cell: float = 25.0):
