@@ -13,6 +13,7 @@ from pathlib import Path
 import clips
 
 from ..errors import UserError
+from ..shipclass import SHIP_CLASSES, load_class
 
 RULES_DIR = Path(__file__).resolve().parent / "rules"
 TEMPLATE_FILE = "templates.clp"
@@ -104,6 +105,13 @@ def _problems(text: str, shown: dict[str, str]) -> list[RuleProblem]:
     return out
 
 
+def class_defaults() -> str:
+    """deffacts of a class-default fact per order a class file names in [air_ops] default_for."""
+    facts = [f"(class-default (order {o}) (class {c}))" for c in SHIP_CLASSES for o in load_class(c).default_for]
+    return "(deffacts class-defaults \"Orders that go to a class when no ship is named (class files).\"\n  " + \
+        "\n  ".join(facts) + ")"
+
+
 class RuleLoader:
     """Loads .clp files into one environment and remembers which file (last) defined each rule."""
 
@@ -161,8 +169,11 @@ class RuleLoader:
         self.load(RULES_DIR / TEMPLATE_FILE, TEMPLATE_FILE)
         for name, value in globals_.items():
             self.env.build(f"(defglobal ?*{name}* = {value!r})")
+        files = world_rule_files(world, avoidance, air)
+        if set(AIR_RULE_FILES) & set(files):
+            self.env.build(class_defaults())  # the helicopter's commands read them
         if builtin:
-            for fname in world_rule_files(world, avoidance, air):
+            for fname in files:
                 self.load(RULES_DIR / fname, fname)
         builtin_rules = {r.name: str(r) for r in self.env.rules()} if builtin else {}
         for p in extra_rule_files:

@@ -29,10 +29,12 @@
   (assert (helo-task (own ?h) (task box) (phase fly) (since ?*now*))))
 
 (defrule helo-command-default-ship
-  "land/hover without a ship: the nearest carrier (land) or cruiser (hover)."
+  "land/hover without a ship: the nearest ship of a class whose file names that order (class-default:
+   the carrier for land, the cruiser for hover in the built-in classes)."
   (declare (salience (+ ?*assess* 10)))
   ?c <- (command (entity ?h) (order ?o&land|hover) (on nil))
-  (deck (helo ?h) (ship ?s) (class ?k&:(eq ?k (if (eq ?o land) then CV else CG))) (range ?r))
+  (class-default (order ?o) (class ?k))
+  (deck (helo ?h) (ship ?s) (class ?k) (range ?r))
   (not (deck (helo ?h) (class ?k) (range ?r2&:(< ?r2 ?r))))
   =>
   (modify ?c (on ?s)))

@@ -134,6 +134,11 @@
   (slot on (type SYMBOL) (default nil))       ; the ship or target it refers to
   (slot t (type FLOAT) (default 0.0)))        ; s, when it was given
 
+(deftemplate class-default "An order that goes to a ship of this class when a command names no ship
+  (the class file's [air_ops] default_for; made at load from the class registry)."
+  (slot order (type SYMBOL))                  ; land | hover | fire
+  (slot class (type SYMBOL)))                 ; e.g. CV
+
 ;;; ---------------------------------------------------------------- conclusions and memory (rules own)
 (deftemplate risk "Risk of collision with a contact this cycle (logical: lives with the contact)."
   (slot own (type SYMBOL)) (slot other (type SYMBOL)))
