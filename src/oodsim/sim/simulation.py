@@ -65,7 +65,7 @@ class Simulation:
     """One scenario's world: the fleet, its OODs and the clock."""
 
     def __init__(self, scenario: Scenario, options: SimOptions | None = None):
-        from ..ood.per_ship import make_engine  # (ood/engine.py: the one module that owns clipspy)
+        from ..ood.per_ship import make_engine  # (ood/: the package that owns clipspy)
 
         self.scenario = scenario
         self.opt = options or SimOptions()
