@@ -3,7 +3,7 @@
 In a big fleet most contacts are far from any risk of collision, yet their TCPA, bearings and CPA
 drift past the deadbands every few seconds, and each rewrite costs CLIPS 15-19 us of pattern matching
 (a modify re-matches every contact pattern, whichever slot changed).  Of a 10,000-ship split fleet's
-contact writes, 85 % were of such contacts (docs/benchmarks.md, seventh session).
+contact writes, 85 % were of such contacts (docs/benchmarks.md, "2026-12-17 14:36–15:38 UTC, 2241738 and 79b0ea6").
 
 Every built-in rule that reads a contact either joins it with a fact about the same pair (`risk`,
 `encounter`, `resume`, `slow-risk`), or is gated by the contact's own numbers
