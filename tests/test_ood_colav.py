@@ -289,5 +289,5 @@ def test_the_planner_counts_a_stop_from_its_first_order():
 def test_the_course_she_is_ordered_is_a_candidate_when_the_set_does_not_hold_it():
     # a shore turn took her to 131 deg off the base course: the planner may also keep it
     from oodsim.ood.colav import _with_current
-    assert _with_current(OFFSETS_DEG, 131.0)[-1] == 131.0 and len(_with_current(OFFSETS_DEG, 131.0)) == 16
-    assert len(_with_current(OFFSETS_DEG, 50.0)) == 15  # 45 is within 7.5 deg: the set holds it
+    assert _with_current(OFFSETS_DEG, 131.0)[-1] == 131.0 and len(_with_current(OFFSETS_DEG, 131.0)) == len(OFFSETS_DEG) + 1
+    assert len(_with_current(OFFSETS_DEG, 50.0)) == len(OFFSETS_DEG)  # 45 is within 7.5 deg: the set holds it

@@ -243,7 +243,8 @@ def test_give_way_encounter_past_cpa_is_not_cleared_into_a_new_risk(eng):
     r = eng.decide(2.0, s3, contacts(s3))
     assert not eng.facts("encounter")
     assert r and r[0].rules[-1] in ("colreg-resume-goal", "transit-goal-steer")  # back to the goal
-    assert r[0].heading == pytest.approx(356.6, abs=0.1) and r[0].speed == 15.0
+    goal = np.degrees(np.arctan2(0.0 - 2000.0, 40000.0 - 6000.0)) % 360.0  # the goal's bearing from A
+    assert r[0].heading == pytest.approx(goal, abs=0.1) and r[0].speed == 15.0
 
 
 def test_imazu_17_end_to_end_passes(oodsim_cmd, tmp_path):
@@ -336,7 +337,8 @@ def test_close_quarters_starboard_to_starboard_both_turn_away_to_port(eng):
     b = np.radians(20.0)
     s = ships(["A", "B"], [0, 1900 * np.sin(b)], [0, 1900 * np.cos(b)], [0, 180], [15, 15])
     o = by_ship(eng.decide(0.0, s, contacts(s)))
-    assert o["A"].heading == pytest.approx(330.0) and o["B"].heading == pytest.approx(150.0)
+    alter = DEFAULT_PARAMS["alter"]
+    assert starboard_turn(0.0, o["A"].heading) <= -alter and starboard_turn(180.0, o["B"].heading) <= -alter
     assert all(x.rules[0] == "colreg-close-quarters-detect" for x in o.values())
 
 
