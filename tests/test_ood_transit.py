@@ -3,7 +3,10 @@
 import pytest
 
 from oodsim.ood import OODEngine
+from oodsim.ood.params import DEFAULT_PARAMS
 from test_ood_support import contacts, run, ships
+
+SLOW = DEFAULT_PARAMS["goal_slow_speed"]  # kt: the speed near the goal
 
 
 def goal_ship(x=0.0, y=0.0, heading=90.0, speed=15.0, gx=0.0, gy=10000.0):
@@ -24,8 +27,8 @@ def test_transit_gives_no_order_when_on_the_goal_bearing():
 def test_transit_slows_near_the_goal_and_stops_there():
     eng = OODEngine("open")
     o = eng.decide(0.0, goal_ship(y=8500.0, heading=0.0))
-    assert (o[0].heading, o[0].speed) == (0.0, 5.0)
-    o = eng.decide(1.0, goal_ship(y=9900.0, heading=0.0, speed=5.0))
+    assert (o[0].heading, o[0].speed) == (0.0, SLOW)
+    o = eng.decide(1.0, goal_ship(y=9900.0, heading=0.0, speed=SLOW))
     assert o[0].speed == 0.0 and o[0].rules[-1] == "transit-goal-arrived-stop"
 
 
@@ -65,14 +68,14 @@ def test_transit_does_not_slow_down_across_the_bow_of_a_crossing_vessel():
     # without B the same ship slows down for the goal
     alone = OODEngine("open").decide(0.0, ships(["A"], [1950], [0], [270], [15], has_goal=[True],
                                                 goal_x=[0.0], goal_y=[0.0]))
-    assert alone[0].speed == 5.0 and alone[0].rules == ["transit-goal-near-slow"]
+    assert alone[0].speed == SLOW and alone[0].rules == ["transit-goal-near-slow"]
     # a turn for the goal while slowing is blocked keeps the speed and says why
     s["heading"][0] = s["ordered_heading"][0] = 280.0
     o = eng.decide(1.0, s, contacts(s))
     assert o[0].heading == pytest.approx(270.0) and o[0].speed == 15.0
     assert o[0].rules == ["transit-goal-slow-risk-flag", "transit-goal-near-keep-speed"]
-    assert "keep 15.0 kt: slowing to 5.0 kt would bring B to CPA" in o[0].why
+    assert f"keep 15.0 kt: slowing to {SLOW:.1f} kt would bring B to CPA" in o[0].why
     # B well past A's track: slowing is safe again
     s["heading"][0] = s["ordered_heading"][0] = 270.0
     s["y"][1] = 3000.0
-    assert eng.decide(2.0, s, contacts(s))[0].speed == 5.0
+    assert eng.decide(2.0, s, contacts(s))[0].speed == SLOW
