@@ -2,8 +2,8 @@
 
 At thousands of entities a step's numpy version spent most of its time in stacks of 3 x 3 matrix
 products (tens of ms for 5,000 entities); these loops do the same arithmetic per entity without the
-temporaries.  The kernels call none of another file (they could: oodsim.kernels keys the cache on
-every file a kernel depends on).
+temporaries.  Angles are normalised by oodsim.kernels.angles (the cache is keyed on every file a
+kernel depends on, so that is free).
 
 Conventions as in deadreckon.py (IEEE 1278.1-2012 Annex E): C is the ECEF -> body direction-cosine
 matrix, DR algorithm 1 static, 3/4 rotating, 4/5 accelerating; positions in ECEF metres.
@@ -16,6 +16,7 @@ import math
 import numpy as np
 from .. import units
 from ..kernels import kernel
+from ..kernels.angles import norm360
 from ..kernels import row_kernel as inline_kernel  # helpers of the per-entity loops, inlined into them
 from .enums import DRM_FVW, DRM_RPW, DRM_RVW, DRM_STATIC
 
@@ -179,21 +180,13 @@ def dead_reckon_local(t, slots, num, drm_of, c0_of, origin, r_enu, ned, out):
             psi, phi = math.atan2(-cl[1, 0], cl[1, 1]), 0.0
         else:
             psi, phi = math.atan2(cl[0, 1], cl[0, 0]), math.atan2(cl[1, 2], cl[2, 2])
-        out[3, k] = _norm360(psi * _DEG)
+        out[3, k] = norm360(psi * _DEG)
         out[4, k] = theta * _DEG
         out[5, k] = phi * _DEG
         out[6, k] = math.hypot(v_e, v_n) / _KT_MS
-        out[7, k] = _norm360(math.atan2(v_e, v_n) * _DEG)
+        out[7, k] = norm360(math.atan2(v_e, v_n) * _DEG)
         out[8, k] = v_u / _KT_MS
         out[9, k] = dt
-
-
-@kernel
-def _norm360(deg):
-    if 0.0 < deg < 360.0:  # (the float modulo costs ~35 ns)
-        return deg
-    out = deg % 360.0
-    return 0.0 if out >= 360.0 else out
 
 
 def load_kernels() -> None:

@@ -3,7 +3,7 @@ interfaces, radians inside), one file per job; every public name is importable f
 
 | file | kernels |
 |---|---|
-| `plane.py` | scalar geometry: cross product, norm360, bearing, ray and segment tests, convex overlap |
+| `plane.py` | scalar geometry: cross product, norm360 (kernels/angles.py's), bearing, ray and segment tests, convex overlap |
 | `edge_grid.py` | `EdgeGrid` (the chart's edge index) and its walks: rays, nearest edge/vertex, even-odd |
 | `shore.py` | the shore picture of N ships (`shore_kernel`), track crossings |
 | `zones.py` | the zone each ship is in and its beacons (`zone_kernel`) |

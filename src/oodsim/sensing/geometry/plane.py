@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from ...kernels import kernel
+from ...kernels.angles import norm360  # (one definition for every kernel)
 
 EPS = 1e-12
 DEG = 180.0 / math.pi  # the same double as numpy's degrees() factor
@@ -17,26 +18,6 @@ RAD = math.pi / 180.0  # and radians()
 def cross(ax, ay, bx, by):
     """z-component of the 2-D cross product a x b."""
     return ax * by - ay * bx
-
-
-@kernel
-def norm360(deg):
-    """Degrees to [0, 360): units.norm360 for one value (numpy's floor modulo, then 360 from rounding -> 0).
-
-    On (-360, 720) the modulo is exactly deg, deg + 360 or deg - 360 (the last exact by Sterbenz's
-    lemma), and a zero of either sign gives +0, as numpy does; only other values pay for fmod.
-    """
-    if deg == 0.0:
-        return 0.0
-    if 0.0 < deg < 360.0:
-        return deg
-    if -360.0 < deg < 0.0:
-        m = deg + 360.0
-    elif 360.0 <= deg < 720.0:
-        m = deg - 360.0
-    else:
-        m = deg % 360.0
-    return 0.0 if m >= 360.0 else m
 
 
 @kernel
