@@ -4,7 +4,8 @@ Each decision cycle it does what a first version would: every ship's contacts fr
 Python loop (scalar maths per pair), every input fact retracted and asserted again one by one through
 clipspy, the engine run, orders read back.  Same rule files, same ship dynamics, same traffic; only
 sensing and the Python<->CLIPS traffic differ.  (This file talks to clipspy itself on purpose: it is the
-"before" picture of the one-wrapper design in oodsim.ood.engine.)
+"before" picture of the ood/ package, where loading.py, sync.py, orders.py ... each own one part of the
+clipspy traffic and engine.py's OODEngine composes them.)
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """Scenarios: TOML files (or built-in names) validated into typed, ready-to-run descriptions.
 
-Format (docs/scenarios.md, ../shared/DESIGN.md): a `[scenario]` table (name, world, chart, duration,
-seed, area for the box world, rules, guidance, avoidance, engines) and `[[entity]]` / `[[command]]` arrays.
-Entities are ships (a class file of kind "surface": CG, CV, AOR ...) and air entities (HELO, AIR); SAMs come only from `fire` commands.  Every problem becomes a
+Format (README.md, "Scenario format"; worked examples in examples/): a `[scenario]` table (name,
+world, chart, duration, seed, area for the box world, rules, guidance, avoidance, engines) and
+`[[entity]]` / `[[command]]` arrays.  Entities are ships (a class file of kind "surface": CG, CV,
+AOR ...) and air entities (HELO, AIR); SAMs come only from `fire` commands.  Every problem becomes a
 `UserError` naming the file, the entity and the field, and what was expected.
 """
 
