@@ -1,10 +1,11 @@
 """The conventions module: real nautical mile, angle normalisation, short-way heading error."""
 
 import numpy as np
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from oodsim import units
+from oodsim.kernels import angles
 
 
 def test_knot_uses_the_real_nautical_mile():
@@ -19,6 +20,17 @@ def test_norm360_range(deg):
     out = units.norm360(deg)
     assert 0.0 <= out < 360.0
     assert abs(units.norm180(out - deg)) < 1e-6
+
+
+_EDGES = [0.0, -0.0, 360.0, -360.0, 720.0, -1e-300, 359.99999999999994, 180.0, -180.0, 540.0, 1e17]
+
+
+@settings(deadline=None)  # (the first call loads the kernels)
+@given(st.one_of(st.floats(-1e6, 1e6, allow_nan=False), st.sampled_from(_EDGES)))
+def test_compiled_angles_give_the_numpy_bits(deg):
+    """kernels/angles.py, which every kernel calls, is units.norm360/norm180 to the bit (sign of zero too)."""
+    for compiled, numpy_form in ((angles.norm360, units.norm360), (angles.norm180, units.norm180)):
+        assert np.float64(compiled(deg)).tobytes() == np.float64(numpy_form(np.array([deg]))[0]).tobytes(), deg
 
 
 @given(st.floats(0, 360, exclude_max=True), st.floats(0, 360, exclude_max=True))
