@@ -134,6 +134,18 @@ def test_rule8b_a_course_change_short_of_alter_from_the_present_order_pays_the_s
     assert np.allclose(diff[~small, 0], 0.0) and np.allclose(diff[:, 1:], 0.0)
 
 
+def test_getting_under_way_from_a_stop_is_itself_a_readily_apparent_alteration(planner):
+    # the base course at full speed pays the Rule 8 b term for a give-way contact while she steams at
+    # full speed (nothing apparent changes), not when she lies stopped (the speed change is apparent)
+    b = [(30000.0, 30000.0, 270.0, 10.0)]  # far off: no proximity on any candidate
+    i0 = OFFSETS_DEG.tolist().index(0.0)
+    for cur_fac, extra in ((1.0, planner.weights.colreg), (0.0, 0.0)):
+        ownv = np.append(own(), [0.0, cur_fac])
+        give, _, _, _ = costs(planner, ownv, [b[0] + ("give-way",)])
+        mon, _, _, _ = costs(planner, ownv, [b[0] + ("monitor",)])
+        assert give[i0, 0] - mon[i0, 0] == pytest.approx(extra), cur_fac
+
+
 def test_a_give_way_vessel_pays_for_crossing_ahead_even_when_she_would_pass_far_off(planner):
     # B crosses from starboard, 8,000 yd east and 3,000 yd north, heading west at 10 kt: 30° to
     # starboard crosses her course line ahead of her yet passes over 2,400 yd off
@@ -253,12 +265,11 @@ def test_a_stop_puts_a_passing_off_it_does_not_remove_it(planner):
     under_way = cost[:, :NF - 1]
     assert stop.min() > under_way.min()
     # A ship crossing close ahead at 15 kt: by the horizon she is long past, so a stop there costs
-    # its speed term, the change of speed back, and little more, while the same stop with her lying
-    # still costs far more.
+    # its speed term and little more, while the same stop with her lying still costs far more.
     crossing = [(-3000.0, 1200.0, 90.0, 15.0, "monitor")]
     cost_x, _, _, _ = costs(planner, own(speed=0.5), crossing, speed=12.0)
     assert cost_x[:, NF - 1].min() < stop.min()
-    assert cost_x[OFFSETS_DEG.tolist().index(0.0), NF - 1] < 1.5 * (planner.weights.speed + planner.weights.change)
+    assert cost_x[OFFSETS_DEG.tolist().index(0.0), NF - 1] < 1.5 * planner.weights.speed
 
 
 def test_a_stop_that_has_lasted_its_budget_costs_what_going_now_does(planner):

@@ -17,14 +17,15 @@ alteration where the rules forbid one; crossing ahead of a vessel she must give 
 alteration; for a stand-on vessel that must still hold, leaving her present course); G: the
 chart, w(t) * (s_safe / s - 1) where the shore is nearer than s_safe along the first D_g yards of
 her path, and a grounding outright; f: the manoeuvre itself (course offset squared, speed lost);
-g: changing the last choice (hysteresis, so the order does not chatter between replans), and a
-change from the present course short of `alter` at the same speed (Rule 8 b: each alteration readily
-apparent); L: a stop puts a passing off, it does not remove it -- from where she will lie when the
-stop budget is spent, the least of proximity + mu + G + f over the offsets at the nominal speed (and
-the change of speed that going again is), the
-contacts where they will be then, so a stop wins only when the scene will have changed by then
-(otherwise two ships stopped for each other stay stopped for ever); the budget counts from the
-first stop order, so planning again does not start the wait again.
+g: changing the last choice (hysteresis, so the order does not chatter between replans: speed given
+up costs the whole change, speed taken back a quarter of it, as it is the way back to the nominal),
+and a change from the present course short of `alter` at the same speed (Rule 8 b: each alteration
+readily apparent); L: a stop puts a passing off, it does not remove it -- from where she will lie
+when the stop budget is spent, the least of proximity + G + f over the offsets at the nominal speed,
+with the COLREG terms of the contacts her way then still comes near, the contacts where they will be
+then, so a stop wins only when the scene will have changed by then (otherwise two ships stopped for
+each other stay stopped for ever); the budget counts from the first stop order, so planning again
+does not start the wait again.
 
 Everything is read from own ship's facts and her contacts (what she perceives): never another
 ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.
@@ -73,7 +74,7 @@ class Weights:
     offset: float = 1.0          # f: per (offset / 90)^2, port alterations x port_factor
     port_factor: float = 1.5
     speed: float = 1.5           # f: per unit of speed given up (1 - P)
-    change: float = 2.0          # g: per (change of offset / 90) and per change of P (Rule 8 b: no succession of small alterations)
+    change: float = 2.0          # g: per (change of offset / 90) and per P given up, a quarter per P taken back (Rule 8 b)
     small_step: float = 1.0      # a course change from the present order short of `alter`, speed kept (Rule 8 b)
     stop_budget_s: float = 600.0  # L: a stop defers a passing by at most this long in all (the long-stop limit)
     hold: float = 3.0            # mu: a stand-on vessel leaving her course (per alter) or slowing (per unit of P) (Rule 17 a i)

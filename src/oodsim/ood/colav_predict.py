@@ -96,7 +96,7 @@ def _offset_cost(off, k_off, port_f):
 
 
 @jit
-def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, w):
+def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, near_only, w):
     """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
     nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
     at most 1, plus the speed factor it gives up): (worst, sum of proximity, nearest approach, its
@@ -109,15 +109,17 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, w):
     for i in range(risk.shape[0]):
         c = risk[i]
         role = crole[i]
-        if role == 6:
+        if near_only and c <= 0.0:
+            pass  # her path never comes near: the role has nothing to say
+        elif role == 6:
             c += k_hold * moved  # keep course and speed; a speed lost for another encounter may come back
         else:
             if (role == 1 or role == 2 or role == 4) and off < -2.0:
                 c += k_colreg
             if role == 1 and (crossed[i] or (ahead[i] and dmin[i] < 2.0 * d_safe)):
                 c += k_ahead  # crossing ahead of a vessel she gives way to (Rule 15)
-            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0:
-                c += k_colreg  # not readily apparent (Rule 8 b)
+            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0 and kept:
+                c += k_colreg  # not readily apparent (Rule 8 b): no course change of alter, no speed change
         worst = max(worst, c)
         total += risk[i]
         if dmin[i] < nearest:
@@ -158,10 +160,10 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
                                        k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead,
                                        crossed, side)
         worst, total, _, _ = _contact_costs(risk, dmin, ahead, crossed, crole, off, 1.0,
-                                            min(1.0, abs(off) / w[12]), w)
+                                            min(1.0, abs(off) / w[12]), False, True, w)
         c = worst + 0.1 * total + g + _offset_cost(off, k_off, port_f)
         best = min(best, c)
-    return best + w[11]  # and the change of speed that getting under way again will be (g)
+    return best
 
 
 @jit
@@ -214,11 +216,11 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             kept = abs(fac - cur_fac) < 0.05
             moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
             worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
-                                                              moved, w)
+                                                              moved, abs(fac - cur_fac) < 0.25, False, w)
             f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
             if avoiding and kept and 1.0 < step < alter_min - 1e-9:
                 f += k_small  # each alteration readily apparent: hold it, or change by alter or more
-            ch = k_change * (abs(off - last_offset) / 90.0 + abs(fac - last_factor)) if last_factor >= 0.0 else 0.0
+            ch = k_change * (abs(off - last_offset) / 90.0 + max(0.0, last_factor - fac) + 0.25 * max(0.0, fac - last_factor)) if last_factor >= 0.0 else 0.0
             cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
             who[k] = nearest_i
