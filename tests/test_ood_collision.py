@@ -398,6 +398,16 @@ def test_give_way_vessel_with_her_turn_blocked_stops_for_a_ship_stopping_in_her_
     _outcome(s, 0.5 * DEFAULT_PARAMS["cpa_danger"])
 
 
+def test_a_stand_on_vessel_trapped_between_the_shore_and_the_give_way_vessel_stops_rather_than_turn_into_her(
+        run_summary):
+    # lake seed 9377 (scenario lake-standon-shore-port-trap): the carrier stands on with the shore on
+    # her starboard hand; a stop lost to a port turn toward the oiler because the way under way after
+    # the stop paid the encounter's COLREG penalties as if the oiler were still there (57 yd, collision).
+    # Outcome: no collision or grounding, the hulls well clear (a quarter of cpa-danger), no long stop.
+    s = run_summary("lake-standon-shore-port-trap")
+    _outcome(s, 0.25 * DEFAULT_PARAMS["cpa_danger"])
+
+
 def _outcome(s, min_sep):
     """A lake scenario's outcome: complete, no collision, no grounding, every pair more than min_sep yd
     apart, and no OOD ship stopped (under 1 kt) for 10 minutes or more (issue 18's target: a stop
