@@ -4,6 +4,7 @@ general dict-of-arrays path (both must write the same facts)."""
 import re
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from oodsim.ood import OODEngine
@@ -138,3 +139,21 @@ def test_contact_facts_follow_a_changing_pair_set_through_both_rekey_paths():
         want = {(ids[a], ids[b]): float(r) for a, b, r in zip(own, oth, data["range"])}
         assert _contact_facts(eng) == want, cycle
     assert any(paths) and not all(paths)  # both paths ran
+
+
+def test_every_fact_layout_matches_its_deftemplate_and_a_wrong_one_is_named():
+    # the layouts Python writes are checked against templates.clp when an engine is made; a slot the
+    # template lacks, or a number written to a SYMBOL slot, is a clear error naming both
+    from oodsim.errors import UserError
+    from oodsim.ood import OODEngine
+    from oodsim.ood.facts import LAYOUTS, SHIP, Layout, check_layouts
+
+    env = OODEngine("box", air=True).env
+    check_layouts(env)  # all of them, as the engine does
+    assert {lay.template for lay in LAYOUTS} >= {"ship", "contact", "shore", "zone", "deck", "missile"}
+    missing = Layout("ship", SHIP.key_slots, SHIP.num_slots + ("draught",), SHIP.sym_slots, SHIP.angle_slots)
+    with pytest.raises(UserError, match=r"deftemplate ship has no slot 'draught'"):
+        check_layouts(env, (missing,))
+    wrong = Layout("ship", SHIP.key_slots, SHIP.num_slots + ("class",), (), SHIP.angle_slots)
+    with pytest.raises(UserError, match=r"slot 'class' is SYMBOL, ood/facts.py writes a FLOAT"):
+        check_layouts(env, (wrong,))

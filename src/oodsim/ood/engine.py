@@ -18,7 +18,7 @@ from . import native
 from .clipsapi import ffi as _ffi, lib as _lib
 from .clipsapi import release as _release  # noqa: F401 - viewer/inspection.py imports it from here
 from .colav import ColavClock, Planner, plan_host_function
-from .facts import Frame, to_frames
+from .facts import Frame, check_layouts, to_frames
 from .loading import (AIR_RULE_FILES, AVOIDANCE, RULES_DIR, TEMPLATE_FILE, WORLD_RULE_FILES, Capture,
                       RuleLoader, RuleProblem, world_rule_files)
 from .native import FactWriter
@@ -63,6 +63,7 @@ class OODEngine(WorkbenchSupport):
         self._clock = ColavClock(self.params["colav_replan"])
         self._builtin_rules = self._loader.load_world(
             world, avoidance, air, builtin, extra_rule_files, {clips_global(n): v for n, v in self.params.items()})
+        check_layouts(self.env)  # the fact layouts Python writes against the deftemplates
         self.env.reset()
         self._fast = _lib is not None
         self._cenv = self.env._env if self._fast else None

@@ -15,6 +15,8 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from numba import njit
 
+from ..errors import UserError
+
 BIG = 1.0e9  # yd: "none" for ranges (no shore ahead, no intercept); NaN/inf are written as +-BIG
 
 
@@ -60,6 +62,23 @@ MISSILE = Layout("missile", ("id",), (
     frozenset({"heading", "target-bearing"}))
 THREAT = Layout("threat", ("own", "other"), ("range", "bearing", "elevation"), ("class",), frozenset({"bearing"}))
 
+
+LAYOUTS = (SHIP, CONTACT, SHORE, ZONE, BOX, HELO, DECK, MISSILE, THREAT)
+
+
+def check_layouts(env, layouts=LAYOUTS) -> None:
+    """Every layout's slots exist in its deftemplate (rules/templates.clp) with the type Python writes:
+    SYMBOL for keys and symbols, FLOAT for numbers.  Raises UserError naming the template and slot."""
+    for lay in layouts:
+        types = {slot.name: tuple(slot.types) for slot in env.find_template(lay.template).slots}
+        for names, want in ((lay.key_slots + lay.sym_slots, "SYMBOL"), (lay.num_slots, "FLOAT")):
+            for name in names:
+                if name not in types:
+                    raise UserError(f"templates.clp: deftemplate {lay.template} has no slot {name!r} "
+                                    f"(ood/facts.py writes it)")
+                if want not in types[name]:
+                    raise UserError(f"templates.clp: deftemplate {lay.template} slot {name!r} is "
+                                    f"{'/'.join(types[name])}, ood/facts.py writes a {want}")
 
 @dataclass
 class Frame:
