@@ -99,8 +99,9 @@ def _offset_cost(off, k_off, port_f):
 def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, near_only, w):
     """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
     nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
-    at most 1, plus the speed factor it gives up): (worst, sum of proximity, nearest approach, its
-    contact index or -1)."""
+    at most 1, plus the speed factor it gives up; `kept`: her speed barely changes; `near_only`: only
+    contacts the path comes near have a say): (worst, sum of proximity, nearest approach, its contact
+    index or -1)."""
     d_safe, k_colreg, k_ahead, alter_min, k_hold = w[2], w[4], w[5], w[12], w[14]
     worst = 0.0
     total = 0.0
