@@ -36,11 +36,14 @@ weights, the why and the CLIPS host function.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from ..errors import UserError
+from ..shipclass import CLASS_PATH_ENV, load_class
 from ..units import KNOT_IN_YDS
 from .colav_predict import evaluate
 
@@ -250,9 +253,12 @@ def _role_for(code: int, rel_bearing: float) -> int:
 
 def _class_value(cls: str, attr: str) -> float | None:
     """One number of a ship class from its class file; None for a class we have no file for (a DIS
-    entity of another simulator)."""
-    from ..shipclass import load_class
+    entity of another simulator).  Read once per class path: the planner asks for every contact."""
+    return _class_value_on(cls, attr, os.environ.get(CLASS_PATH_ENV, ""))
 
+
+@lru_cache(maxsize=None)
+def _class_value_on(cls: str, attr: str, path_key: str) -> float | None:
     try:
         return float(getattr(load_class(cls), attr))
     except UserError:

@@ -132,7 +132,7 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, nea
 @jit
 def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0, y0, cell,
                     w):
-    """What a stop leaves to do: from where she lies at the horizon after stopping on the nominal course,
+    """What a stop leaves to do: from where she lies when the wait is over, stopped on the nominal course,
     the cheapest course offset to get under way on at the nominal speed, its proximity and shore
     costs weighted from the moment she goes (deferred, not discounted), the contacts where they will
     be then.  In a scene that stands still this is what going now costs, so waiting never wins by
@@ -143,6 +143,7 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
     k_chart, k_ground, k_off, port_f = w[6], w[7], w[8], w[9]
     td, tau_u, length, d_g, s_safe = own[5], own[6], own[7], own[8], own[9]
     wait = min(horizon, max(0.0, own[12])) if own.shape[0] >= 13 else horizon
+    wait_steps = int(wait / dt)
     n = cx.shape[0]
     steps = int(horizon / dt)
     risk = np.empty(n)
@@ -151,15 +152,16 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
     crossed = np.empty(n, dtype=np.bool_)
     side = np.empty(n)
     _, _, x, y, psi, u, r = _predict(own[0], own[1], own[2], own[3], own[4], nominal_course, 0.0, 0.0,
-                                     int(wait / dt), dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart, k_ground, cx,
-                                     cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side)
+                                     wait_steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
+                                     k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead,
+                                     crossed, side)
     best = 1.0e300
     for a in range(offsets.shape[0]):
         off = offsets[a]
         g, _, _, _, _, _, _ = _predict(x, y, psi, u, r, (nominal_course + off) % 360.0, nominal_speed,
-                                       int(wait / dt) * dt, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
-                                       k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead,
-                                       crossed, side)
+                                       wait_steps * dt, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
+                                       k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin,
+                                       ahead, crossed, side)
         worst, total, _, _ = _contact_costs(risk, dmin, ahead, crossed, crole, off, 1.0,
                                             min(1.0, abs(off) / w[12]), False, True, w)
         c = worst + 0.1 * total + g + _offset_cost(off, k_off, port_f)
@@ -175,8 +177,9 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
 
     own: x, y, heading (deg), speed (kt), turn rate (deg/s), tactical diameter (yd), speed time
     constant (s), length (yd), shore horizon D_g (yd), s_safe (yd) and, when given, the offset and
-    speed factor of the course and speed she is ordered now (for the Rule 8 b and hold terms).  Contacts: positions (yd),
-    velocities (yd/s), lengths (yd) and role codes (ROLE_CODES).  A stop puts the passing off, it
+    speed factor of the course and speed she is ordered now (for the Rule 8 b and hold terms) and the
+    stop budget left (s).  Contacts: positions (yd), velocities (yd/s), lengths (yd) and role codes
+    (ROLE_CODES).  A stop puts the passing off, it
     does not remove it: each stop candidate also pays the cheapest way to get under way again at the
     horizon (`_under_way_cost`)."""
     horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
@@ -213,15 +216,18 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
                                                dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
                                                k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk,
                                                dmin, ahead, crossed, side)
-            step = abs((off - cur_off + 540.0) % 360.0 - 180.0)
-            kept = abs(fac - cur_fac) < 0.05
+            step = abs((off - cur_off + 540.0) % 360.0 - 180.0)  # course change from the present order
+            dfac = abs(fac - cur_fac)
             moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
             worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
-                                                              moved, abs(fac - cur_fac) < 0.25, False, w)
+                                                              moved, dfac < 0.25, False, w)
             f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
-            if avoiding and kept and 1.0 < step < alter_min - 1e-9:
+            if avoiding and dfac < 0.05 and 1.0 < step < alter_min - 1e-9:
                 f += k_small  # each alteration readily apparent: hold it, or change by alter or more
-            ch = k_change * (abs(off - last_offset) / 90.0 + max(0.0, last_factor - fac) + 0.25 * max(0.0, fac - last_factor)) if last_factor >= 0.0 else 0.0
+            ch = 0.0
+            if last_factor >= 0.0:  # speed given up costs the whole change, speed taken back a quarter
+                ch = k_change * (abs(off - last_offset) / 90.0 + max(0.0, last_factor - fac)
+                                 + 0.25 * max(0.0, fac - last_factor))
             cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
             who[k] = nearest_i
