@@ -302,3 +302,41 @@ def test_the_course_she_is_ordered_is_a_candidate_when_the_set_does_not_hold_it(
     from oodsim.ood.colav import _with_current
     assert _with_current(OFFSETS_DEG, 131.0)[-1] == 131.0 and len(_with_current(OFFSETS_DEG, 131.0)) == len(OFFSETS_DEG) + 1
     assert len(_with_current(OFFSETS_DEG, 50.0)) == len(OFFSETS_DEG)  # 45 is within 7.5 deg: the set holds it
+
+
+def test_a_contact_dropped_as_out_of_reach_never_comes_within_twice_d_safe_of_any_path(planner):
+    # 300 random contacts around a ship at 15 kt: each one _in_reach drops is, on every candidate's
+    # predicted path (the stop's wait and getting under way after it too), farther than 2 d_safe at
+    # every step; and some are dropped, some kept
+    from oodsim.ood.colav_predict import _in_reach, _predict
+    rng = np.random.default_rng(5)
+    w = planner._w
+    ownv = np.append(own(), [0.0, 1.0, planner.weights.stop_budget_s])
+    horizon, dt, d_safe = w[0], w[1], w[2]
+    steps = int(horizon / dt)
+    dropped = 0
+    for _ in range(300):
+        r, b, h, v = rng.uniform(2000, 40000), rng.uniform(0, 2 * np.pi), rng.uniform(0, 360), rng.uniform(0, 30)
+        cx, cy, cvx, cvy, clen, crole = contact_arrays((r * np.sin(b), r * np.cos(b), h, v, "monitor"))
+        if len(_in_reach(ownv, 15.0, cx, cy, cvx, cvy, crole, 2 * steps, dt, 2.0 * d_safe + 1.0)):
+            continue
+        dropped += 1
+        scratch = [np.empty(1), np.empty(1), np.empty(1, dtype=np.bool_), np.empty(1, dtype=np.bool_), np.empty(1)]
+        for off in OFFSETS_DEG:
+            for fac in SPEED_FACTORS:
+                _predict(*ownv[:5], float(off), 15.0 * fac, 0.0, 2 * steps, dt, *ownv[5:10], w[3], d_safe, w[6],
+                         w[7], cx, cy, cvx, cvy, clen, *NO_GRID, *scratch)
+                assert scratch[1][0] > 2.0 * d_safe, (r, b, h, v, off, fac)
+    assert 30 < dropped < 270
+
+
+def test_a_give_way_contact_far_off_still_pays_for_crossing_her_course_ahead(planner):
+    # Rule 15's crossing-ahead term has no range: a give-way contact is never dropped as out of reach
+    # (she is 20,900 yd off, crossing own ship's bow line 6,000 yd ahead: holding on crosses ahead of her)
+    far_gw = [(20000.0, 6000.0, 270.0, 3.0, "give-way")]
+    no_ahead = planner._w.copy()
+    no_ahead[5] = 0.0
+    gw, _, _, _ = costs(planner, own(), far_gw)
+    base, _, _, _ = costs(planner, own(), far_gw, w=no_ahead)
+    keep = OFFSETS_DEG.tolist().index(0.0)
+    assert gw[keep, 0] == pytest.approx(base[keep, 0] + planner.weights.ahead)

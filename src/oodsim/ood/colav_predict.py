@@ -13,7 +13,12 @@ from ..kernels import jit
 from ..units import KNOT_IN_YDS
 
 
-@jit
+# Own ship counts as settled on the course ordered (her heading then stays) inside these.
+_SETTLED_DEG = 0.01
+_SETTLED_RATE = 0.001  # deg/s
+
+
+@jit(error_model="numpy")
 def _grid_distance(grid, x0, y0, cell, x, y):
     """Distance (yd) to land at (x, y) from the chart's distance grid (0 on land, off the grid)."""
     i = int((x - x0) / cell)
@@ -23,7 +28,7 @@ def _grid_distance(grid, x0, y0, cell, x, y):
     return grid[i, j]
 
 
-@jit
+@jit(error_model="numpy")
 def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
              k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side):
     """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
@@ -33,32 +38,57 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
     toward the steady rate of her tactical circle, r = u / (TD / 2), with lag T = 0.46 TD / u (her
     advance beyond the circle); her speed follows with the time constant tau_u (head reach / speed)."""
     kt = KNOT_IN_YDS
+    hull2 = np.empty(cx.shape[0])
     for i in range(cx.shape[0]):
+        hull2[i] = (0.5 * (length + clen[i]) + 25.0) ** 2  # hulls touching (squared)
         risk[i] = 0.0
-        dmin[i] = 1.0e12
+        dmin[i] = 1.0e24  # squared while the prediction runs
         ahead[i] = False
         crossed[i] = False
         side[i] = (x - cx[i] - cvx[i] * t0) * cvy[i] - (y - cy[i] - cvy[i] * t0) * cvx[i]
     g = 0.0
     s_min = 1.0e12
     travelled = 0.0
+    d_safe2 = d_safe * d_safe
+    course %= 360.0
+    psi %= 360.0
+    settled = False  # on the course ordered: her heading stays, only her speed may still change
+    sh = ch = 0.0
+    a_u = min(1.0, dt / max(tau_u, dt))
+    # the rate's constants, so the step multiplies: r_max = v / (TD / 2) (deg/s), dt / T = dt v / (0.46 TD)
+    # held within [dt / 120 s, 1] (T = 120 s when she barely moves)
+    rate_per_v = math.degrees(2.0 / td) if td > 0.0 else 0.0
+    gain_per_v = dt / (0.46 * td) if td > 0.0 else 1.0e12
+    inv_dt = 1.0 / dt
     for j in range(1, steps + 1):
         tau = j * dt
-        err = (course - psi + 540.0) % 360.0 - 180.0
-        v = u * kt
-        r_max = math.degrees(v / (0.5 * td)) if td > 0.0 else 0.0
-        r_want = min(r_max, abs(err) / dt) * (1.0 if err >= 0.0 else -1.0)
-        lag = 0.46 * td / v if v > 0.1 else 1.0e9
-        lag = max(dt, min(lag, 120.0))
-        r += (r_want - r) * dt / lag
-        if abs(r) > r_max:
-            r = r_max if r > 0.0 else -r_max
-        psi = (psi + r * dt) % 360.0
-        u += (u_c - u) * min(1.0, dt / max(tau_u, dt))
-        hr = math.radians(psi)
+        if not settled:
+            err = course - psi  # the shorter way from where she heads now, in [-180, 180)
+            if err >= 180.0:
+                err -= 360.0
+            elif err < -180.0:
+                err += 360.0
+            v = u * kt
+            r_max = rate_per_v * v
+            r_want = min(r_max, abs(err) * inv_dt) * (1.0 if err >= 0.0 else -1.0)
+            gain = min(1.0, max(dt / 120.0, gain_per_v * v)) if v > 0.1 else min(1.0, dt / 120.0)
+            r += (r_want - r) * gain
+            if abs(r) > r_max:
+                r = r_max if r > 0.0 else -r_max
+            psi += r * dt
+            if abs(err) < _SETTLED_DEG and abs(r) < _SETTLED_RATE:
+                settled, psi, r = True, course, 0.0
+            if psi >= 360.0:
+                psi -= 360.0
+            elif psi < 0.0:
+                psi += 360.0
+            hr = math.radians(psi)
+            sh, ch = math.sin(hr), math.cos(hr)
+        u += (u_c - u) * a_u
         step = u * kt * dt
-        x += step * math.sin(hr)
-        y += step * math.cos(hr)
+        sx, sy = step * sh, step * ch
+        x += sx
+        y += sy
         travelled += step
         wt = 1.0 / (1.0 + tau / t_w)
         if grid.shape[0] > 0 and travelled <= d_g:
@@ -73,29 +103,56 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
         for i in range(cx.shape[0]):
             dx = x - (cx[i] + cvx[i] * t)
             dy = y - (cy[i] + cvy[i] * t)
-            d = math.sqrt(dx * dx + dy * dy)
-            if d < dmin[i]:
-                dmin[i] = d
-                # own ship ahead of her (forward of her beam, on her side of travel)
-                ahead[i] = dx * cvx[i] + dy * cvy[i] > 0.0
+            d2 = dx * dx + dy * dy
+            along = dx * cvx[i] + dy * cvy[i]
+            if d2 < dmin[i]:
+                dmin[i] = d2
+                ahead[i] = along > 0.0  # own ship ahead of her (forward of her beam, on her side of travel)
             lat = dx * cvy[i] - dy * cvx[i]  # which side of her course line own ship is on
-            if lat * side[i] < 0.0 and dx * cvx[i] + dy * cvy[i] > 0.0:
+            if lat * side[i] < 0.0 and along > 0.0:
                 crossed[i] = True  # own ship crossed her course line ahead of her
             side[i] = lat
-            if d < 0.5 * (length + clen[i]) + 25.0:
+            if d2 < hull2[i]:
                 risk[i] += k_ground * wt
-            elif d < d_safe:
-                risk[i] = max(risk[i], wt * ((d_safe / d) ** 2 - 1.0))
+            elif d2 < d_safe2:
+                risk[i] = max(risk[i], wt * (d_safe2 / d2 - 1.0))
+    for i in range(cx.shape[0]):
+        dmin[i] = math.sqrt(dmin[i])
     return g, s_min, x, y, psi, u, r
 
 
-@jit
+@jit(error_model="numpy")
+def _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, steps, dt, reach):
+    """Contacts any candidate's path may come within `reach` yd of over `steps` steps of dt, and every
+    contact whose role has a term that does not depend on range (give-way: crossing her course line;
+    hold): the indices.  Own ship goes at most max(speed, nominal) x t from where she is (her speed
+    only moves toward the one ordered), so a contact farther than that plus `reach` at every step
+    adds nothing to any cost."""
+    v = max(abs(own[3]), abs(nominal_speed)) * KNOT_IN_YDS
+    keep = np.empty(cx.shape[0], dtype=np.int64)
+    n = 0
+    for i in range(cx.shape[0]):
+        near = crole[i] == 1 or crole[i] == 6
+        j = 0
+        while not near and j <= steps:
+            t = j * dt
+            dx = cx[i] + cvx[i] * t - own[0]
+            dy = cy[i] + cvy[i] * t - own[1]
+            near = math.sqrt(dx * dx + dy * dy) - v * t <= reach
+            j += 1
+        if near:
+            keep[n] = i
+            n += 1
+    return keep[:n]
+
+
+@jit(error_model="numpy")
 def _offset_cost(off, k_off, port_f):
     """f's course part: k_off (offset / 90)^2, port alterations times port_f."""
     return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
 
 
-@jit
+@jit(error_model="numpy")
 def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, near_only, w):
     """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
     nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
@@ -129,7 +186,13 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, nea
     return worst, total, nearest, nearest_i
 
 
-@jit
+@jit(error_model="numpy")
+def _wait_steps(own, horizon, dt):
+    """Steps of the wait a stop plans: what is left of the stop budget (own[12]), at most the horizon."""
+    return int((min(horizon, max(0.0, own[12])) if own.shape[0] >= 13 else horizon) / dt)
+
+
+@jit(error_model="numpy")
 def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0, y0, cell,
                     w):
     """What a stop leaves to do: from where she lies when the wait is over, stopped on the nominal course,
@@ -142,8 +205,7 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
     horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
     k_chart, k_ground, k_off, port_f = w[6], w[7], w[8], w[9]
     td, tau_u, length, d_g, s_safe = own[5], own[6], own[7], own[8], own[9]
-    wait = min(horizon, max(0.0, own[12])) if own.shape[0] >= 13 else horizon
-    wait_steps = int(wait / dt)
+    wait_steps = _wait_steps(own, horizon, dt)
     n = cx.shape[0]
     steps = int(horizon / dt)
     risk = np.empty(n)
@@ -169,7 +231,7 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
     return best
 
 
-@jit
+@jit(error_model="numpy")
 def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
              last_offset, last_factor, grid, x0, y0, cell, w):
     """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and
@@ -192,8 +254,13 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             avoiding = True
     px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
                                                               own[5], own[6], own[7], own[8], own[9])
-    n = cx.shape[0]
     steps = int(horizon / dt)
+    stops = np.any(factors == 0.0)
+    wait_steps = _wait_steps(own, horizon, dt)
+    keep = _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, steps + (wait_steps if stops else 0), dt,
+                     2.0 * d_safe + 1.0)
+    cx, cy, cvx, cvy, clen, crole = cx[keep], cy[keep], cvx[keep], cvy[keep], clen[keep], crole[keep]
+    n = cx.shape[0]
     nk = offsets.shape[0] * factors.shape[0]
     cost = np.empty(nk)
     near = np.empty(nk)
@@ -205,7 +272,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     crossed = np.empty(n, dtype=np.bool_)
     side = np.empty(n)
     later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0,
-                            y0, cell, w) if np.any(factors == 0.0) else 0.0
+                            y0, cell, w) if stops else 0.0
     k = 0
     for a in range(offsets.shape[0]):
         off = offsets[a]
@@ -230,7 +297,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
                                  + 0.25 * max(0.0, fac - last_factor))
             cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
             near[k] = nearest
-            who[k] = nearest_i
+            who[k] = keep[nearest_i] if nearest_i >= 0 else -1
             shore[k] = s_min
             k += 1
     return cost, near, who, shore
