@@ -159,3 +159,18 @@ def test_rule17_stand_on_acting_after_give_way_acted_fails():
     assert r17 and r17[0]["outcome"] == "fail"
     t = tally(encs)
     assert t["rule17"]["fail"] == 1 and t["rule15"]["pass"] == 1
+
+
+def test_rule17_an_early_action_while_she_gives_way_to_a_third_vessel_is_excused():
+    # S stands on for G (G on her port side, CPA at 778 s) and gives way to H (H crossing from her
+    # starboard bow, CPA at 389 s).  Her turn at 100 s is too early for G alone, but Rule 17 does not
+    # relieve her of her duty to H: excused, naming H; without H the same turn fails.
+    why = "crossing: G bearing 315° rel, 8,000 yd, CPA 0 yd in 11 min → plan: 30° to starboard"
+    gs = sail("G", 0, -6000, 0) + sail("S", 6000, 0, 270, [(100, 300)])
+    ev = [order(100, "S", 300, 270, why, ("colreg-crossing-starboard-give-way", "colreg-plan"))]
+    _, alone = scores(gs, ev, "rule17")
+    assert alone["S"]["outcome"] == "fail" and "too early" in alone["S"]["detail"]
+    encs = score_encounters(tracks_from_rows(gs + sail("H", 3000, 3000, 180)), ev, {"G", "S", "H"})
+    r17 = {(e["stand_on"], e["give_way"]): s for e in encs for s in e["scores"]["rule17"]}
+    assert r17[("S", "G")]["outcome"] == "excused", r17
+    assert "giving way to H" in r17[("S", "G")]["detail"]

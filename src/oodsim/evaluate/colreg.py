@@ -195,10 +195,28 @@ def score_rule15(give_way, stand_on, tr: Tracks, t0, t1, turn_limit: float = 10.
     return _score("pass", give_way, f"did not cross {stand_on}'s course line before the closest approach")
 
 
+def free_to_act(stand_on, give_way, geo: PairGeometry, tr: Tracks, k_onset, t, params):
+    """Rule 17 a ii / b at time t for one pair: (free, why not, the geometry as text).  Free when the give-way ship has not
+    acted since the onset (turned < not_acting_turn, speed changed < not_acting_speed) and CPA <
+    cpa_risk within tcpa_stand_on, or at close quarters (CPA < cpa_danger within tcpa_danger)."""
+    k = tr.index_at(t)
+    turned = abs(float(norm180(tr.heading[give_way][k] - tr.heading[give_way][k_onset])))
+    slowed = abs(float(tr.speed[give_way][k] - tr.speed[give_way][k_onset]))
+    acted = turned >= params["not_acting_turn"] or slowed >= params["not_acting_speed"]
+    cpa, tcpa = float(geo.cpa_yd[k]), float(geo.tcpa_s[k])
+    inside = cpa < params["cpa_risk"] + TOL_CPA_YD and -TOL_TCPA_S <= tcpa <= params["tcpa_stand_on"] + TOL_TCPA_S
+    close = cpa < params["cpa_danger"] + TOL_CPA_YD and tcpa <= params["tcpa_danger"] + TOL_TCPA_S
+    detail = f"CPA {cpa:,.0f} yd, TCPA {tcpa / 60:.1f} min; {give_way} had turned {turned:.0f}°"
+    if close or (inside and not acted):
+        return True, "", detail
+    return False, "give-way vessel was acting" if acted and inside else "too early", detail
+
+
 def score_rule17(stand_on, give_way, orders, geo: PairGeometry, tr: Tracks, k_onset, t0, t1, params,
-                 situation) -> dict:
+                 situation, elsewhere=None) -> dict:
     """Rule 17: the stand-on ship's first action comes only when she must act (and not to port
-    for a crossing vessel on her port side)."""
+    for a crossing vessel on her port side).  An early action is excused when, at that moment,
+    `elsewhere(t)` names a duty to a third vessel (Rule 17 does not relieve her of it)."""
     o = first_alteration(orders, give_way, t0, t1)
     if o is None:
         return _score("pass", stand_on, "held course and speed")
@@ -206,17 +224,14 @@ def score_rule17(stand_on, give_way, orders, geo: PairGeometry, tr: Tracks, k_on
         return _score("excused", stand_on, "acted for the shore: " + _describe(o), o["t"])
     ta = float(o["t"])
     k = tr.index_at(ta)
-    turned = abs(float(norm180(tr.heading[give_way][k] - tr.heading[give_way][k_onset])))
-    slowed = abs(float(tr.speed[give_way][k] - tr.speed[give_way][k_onset]))
-    acted = turned >= params["not_acting_turn"] or slowed >= params["not_acting_speed"]
-    cpa, tcpa = float(geo.cpa_yd[k]), float(geo.tcpa_s[k])
+    free, why_not, detail = free_to_act(stand_on, give_way, geo, tr, k_onset, ta, params)
     rel = float(geo.rel_bearing_ab[k] if geo.a == stand_on else geo.rel_bearing_ba[k])  # give-way seen from her
-    inside = cpa < params["cpa_risk"] + TOL_CPA_YD and -TOL_TCPA_S <= tcpa <= params["tcpa_stand_on"] + TOL_TCPA_S
-    close = cpa < params["cpa_danger"] + TOL_CPA_YD and tcpa <= params["tcpa_danger"] + TOL_TCPA_S
-    what = f"{_describe(o)} at CPA {cpa:,.0f} yd, TCPA {tcpa / 60:.1f} min; {give_way} had turned {turned:.0f}°"
-    if not (close or (inside and not acted)):
-        why = "give-way vessel was acting" if acted and inside else "too early"
-        return _score("fail", stand_on, f"{why}: {what}", ta)
+    what = f"{_describe(o)} at {detail}"
+    if not free:
+        duty = elsewhere(ta) if elsewhere is not None else None
+        if duty:
+            return _score("excused", stand_on, f"{duty}: {_describe(o)}; for {give_way} {detail}", ta)
+        return _score("fail", stand_on, f"{why_not}: {what}", ta)
     if situation == "crossing" and rel >= 180.0 and course_change(o) <= -MIN_TURN_DEG:
         return _score("fail", stand_on, f"turned to port for a vessel on her port side: {what}", ta)
     return _score("pass", stand_on, what, ta)
@@ -244,16 +259,49 @@ def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometr
     return out
 
 
+_MIRROR = {"crossing-starboard": "crossing-port", "crossing-port": "crossing-starboard",
+           "overtaking": "overtaken", "overtaken": "overtaking", "head-on": "head-on", "none": "none"}
+
+
+def _situations(g: PairGeometry, s: int, p) -> tuple[str, str]:
+    """The situation at the onset as each ship of the pair sees it: (a's, b's)."""
+    return (classify(g.rel_bearing_ab[s], g.rel_bearing_ba[s], p["meet_sector"], p["stern_sector"]),
+            classify(g.rel_bearing_ba[s], g.rel_bearing_ab[s], p["meet_sector"], p["stern_sector"]))
+
+
+def _roles(a: str, b: str, sit: str, sit_b: str) -> tuple[str, str] | None:
+    """(give-way, stand-on) of a crossing or overtaking the two ships see alike, else None."""
+    roles = {"crossing-starboard": (a, b), "crossing-port": (b, a), "overtaking": (a, b), "overtaken": (b, a)}
+    return roles[sit] if sit in roles and sit_b == _MIRROR[sit] else None
+
+
+def duty_elsewhere(found, tr: Tracks, ship: str, other: str, t: float, p) -> str | None:
+    """A duty `ship` has at time t to a vessel other than `other`, from the tracks' encounters (onset
+    up to the closest approach): she gives way to her (crossing, overtaking), meets her head-on, or
+    stands on for her and is free to act (Rule 17 a ii / b); as text, else None."""
+    for g, s, _, k, sit, sit_b in found:
+        if ship not in (g.a, g.b) or other in (g.a, g.b) or not tr.t[s] - UNATTRIBUTED_LEAD_S <= t <= tr.t[k]:
+            continue
+        third = g.b if g.a == ship else g.a
+        roles = _roles(g.a, g.b, sit, sit_b)
+        if sit == "head-on" and sit_b == "head-on":
+            return f"meeting {third} head-on (Rule 14)"
+        if roles is not None and roles[0] == ship:
+            return f"giving way to {third} (Rule {15 if sit.startswith('crossing') else 13})"
+        if roles is not None and free_to_act(ship, third, g, tr, s, t, p)[0]:
+            return f"free to act for {third} (Rule 17 a ii)"
+    return None
+
+
 def score_encounters(tr: Tracks, events, ood, params=None) -> list[dict]:
     """Every encounter with its situation, closest approach and Rule 8/14/15/17 scores."""
     p = {**DEFAULT_PARAMS, **(params or {})}
     ood = set(ood)
     orders = orders_by_ship(events)
     out = []
-    for g, s, e, k in find_encounters(tr, ood, p):
+    found = [(g, s, e, k) + _situations(g, s, p) for g, s, e, k in find_encounters(tr, ood, p)]
+    for g, s, e, k, sit, sit_b in found:
         a, b = g.a, g.b
-        sit = classify(g.rel_bearing_ab[s], g.rel_bearing_ba[s], p["meet_sector"], p["stern_sector"])
-        sit_b = classify(g.rel_bearing_ba[s], g.rel_bearing_ab[s], p["meet_sector"], p["stern_sector"])
         t0, t1 = float(tr.t[s]), float(tr.t[k])
         closest = float(g.range_yd[k])
         rec = {"a": a, "b": b, "t_onset": round(t0, 1), "t_closest": round(t1, 1),
@@ -263,11 +311,9 @@ def score_encounters(tr: Tracks, events, ood, params=None) -> list[dict]:
             first = first_avoiding(orders.get(ship, []), other, t0, t1)
             if first is not None:
                 rec["ood_view"][ship] = (first.get("rules") or ["?"])[0]
-        roles = {"crossing-starboard": (a, b), "crossing-port": (b, a), "overtaking": (a, b), "overtaken": (b, a)}
-        mirror = {"crossing-starboard": "crossing-port", "crossing-port": "crossing-starboard",
-                  "overtaking": "overtaken", "overtaken": "overtaking", "head-on": "head-on", "none": "none"}
-        if sit in roles and sit_b == mirror[sit]:
-            rec["give_way"], rec["stand_on"] = roles[sit]
+        roles = _roles(a, b, sit, sit_b)
+        if roles is not None:
+            rec["give_way"], rec["stand_on"] = roles
         elif sit != "head-on":
             rec["situation"] = f"{sit} (ambiguous: {b} sees {sit_b})"
         for ship, other in ((a, b), (b, a)):
@@ -282,8 +328,10 @@ def score_encounters(tr: Tracks, events, ood, params=None) -> list[dict]:
         if gw is not None and sit.startswith("crossing") and gw in ood:
             rec["scores"]["rule15"].append(score_rule15(gw, so, tr, t0, t1 + 10.0, p["not_acting_turn"]))
         if so is not None and so in ood:
-            rec["scores"]["rule17"].append(score_rule17(so, gw, orders.get(so, []), g, tr, s, t0, t1, p,
-                                                        "crossing" if sit.startswith("crossing") else "overtaking"))
+            rec["scores"]["rule17"].append(score_rule17(
+                so, gw, orders.get(so, []), g, tr, s, t0, t1, p,
+                "crossing" if sit.startswith("crossing") else "overtaking",
+                lambda t, so=so, gw=gw: duty_elsewhere(found, tr, so, gw, t, p)))
         out.append(rec)
     return out
 

@@ -153,12 +153,12 @@ def _offset_cost(off, k_off, port_f):
 
 
 @jit(error_model="numpy")
-def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, near_only, w):
+def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, under_way, near_only, w):
     """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
     nominal course, speed factor `fac`; `moved`: its course change from the present course / alter,
-    at most 1, plus the speed factor it gives up; `kept`: her speed barely changes; `near_only`: only
-    contacts the path comes near have a say): (worst, sum of proximity, nearest approach, its contact
-    index or -1)."""
+    at most 1, plus the speed factor it gives up; `under_way`: she makes way now (a quarter of the
+    nominal speed or more); `near_only`: only contacts the path comes near have a say): (worst, sum of
+    proximity, nearest approach, its contact index or -1)."""
     d_safe, k_colreg, k_ahead, alter_min, k_hold = w[2], w[4], w[5], w[12], w[14]
     worst = 0.0
     total = 0.0
@@ -176,8 +176,11 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, kept, nea
                 c += k_colreg
             if role == 1 and (crossed[i] or (ahead[i] and dmin[i] < 2.0 * d_safe)):
                 c += k_ahead  # crossing ahead of a vessel she gives way to (Rule 15)
-            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0 and kept:
-                c += k_colreg  # not readily apparent (Rule 8 b): no course change of alter, no speed change
+            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0 and under_way:
+                # not readily apparent (Rule 8 b): the nominal course and speed, short of alter, for a ship
+                # under way (getting under way from a stop is itself apparent); coming back to them from
+                # a slower speed pays it too, so slowing and resuming cannot alternate
+                c += k_colreg
         worst = max(worst, c)
         total += risk[i]
         if dmin[i] < nearest:
@@ -287,7 +290,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             dfac = abs(fac - cur_fac)
             moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
             worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
-                                                              moved, dfac < 0.25, False, w)
+                                                              moved, cur_fac >= 0.25, False, w)
             f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
             if avoiding and dfac < 0.05 and 1.0 < step < alter_min - 1e-9:
                 f += k_small  # each alteration readily apparent: hold it, or change by alter or more
