@@ -9,7 +9,7 @@ factors, each predicted over a horizon with own ship's turning and speed respons
 her observed course and speed, and the chart; the candidate of least cost is ordered.
 
     H(k) = max_i [ C_coll * R_i(k) + C_colreg * mu_i(k) ] + 0.1 * sum_i R_i(k) + G(k) + f(k) + g(k)
-           (+ L for a stop: the cheapest way to get under way at the horizon)
+           + E(k)  (for a stop, L: the cheapest way to get under way at the horizon)
 
 R_i: predicted proximity to contact i, sum over the prediction of w(t) * ((d_safe / d)^2 - 1) where
 d < d_safe, w(t) = 1 / (1 + t / T_w); mu_i: COLREG penalties set by the rules' roles (a port
@@ -25,7 +25,11 @@ when the stop budget is spent, the least of proximity + G + f over the offsets a
 with the COLREG terms of the contacts her way then still comes near, the contacts where they will be
 then, so a stop wins only when the scene will have changed by then (otherwise two ships stopped for
 each other stay stopped for ever); the budget counts from the first stop order, so planning again
-does not start the wait again.
+does not start the wait again.  E: what the manoeuvre leaves her to resume -- from where it has her
+at the horizon, the nominal course and speed held for another horizon (straight lines), the worst
+proximity w(t) ((d_safe / d)^2 - 1) at a contact's closest approach -- so a course that only
+carries the encounter along (beside a vessel that holds on, turning back into her later) costs
+what meeting her then does (Rules 8 d, 16: the action leaves her finally past and clear).
 
 Everything is read from own ship's facts and her contacts (what she perceives): never another
 ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.

@@ -147,6 +147,33 @@ def _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, steps, dt, reach):
 
 
 @jit(error_model="numpy")
+def _resume_cost(x, y, t_end, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, length, horizon, d_safe,
+                 t_w):
+    """What the candidate leaves her to resume: from where it has her at t_end, the nominal course and
+    speed taken at once and held (a straight line, every contact on hers) for another horizon; the
+    worst proximity on it, w(t) ((d_safe / d)^2 - 1) at each contact's closest approach (d no less
+    than hulls touching), w counted from now.  A manoeuvre that only carries the encounter along --
+    a course beside a vessel that holds on, so that turning back meets her -- costs what meeting
+    her then does (Rules 8 d, 16: the action must leave her finally past and clear)."""
+    hr = math.radians(nominal_course)
+    vx = nominal_speed * KNOT_IN_YDS * math.sin(hr)
+    vy = nominal_speed * KNOT_IN_YDS * math.cos(hr)
+    worst = 0.0
+    for i in range(cx.shape[0]):
+        px = cx[i] + cvx[i] * t_end - x
+        py = cy[i] + cvy[i] * t_end - y
+        rvx, rvy = cvx[i] - vx, cvy[i] - vy
+        v2 = rvx * rvx + rvy * rvy
+        tc = min(horizon, max(0.0, -(px * rvx + py * rvy) / v2)) if v2 > 1.0e-9 else 0.0
+        dx, dy = px + rvx * tc, py + rvy * tc
+        hull = 0.5 * (length + clen[i]) + 25.0
+        d2 = max(dx * dx + dy * dy, hull * hull)
+        if d2 < d_safe * d_safe:
+            worst = max(worst, (d_safe * d_safe / d2 - 1.0) / (1.0 + (t_end + tc) / t_w))
+    return worst
+
+
+@jit(error_model="numpy")
 def _offset_cost(off, k_off, port_f):
     """f's course part: k_off (offset / 90)^2, port alterations times port_f."""
     return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
@@ -259,9 +286,8 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
                                                               own[5], own[6], own[7], own[8], own[9])
     steps = int(horizon / dt)
     stops = np.any(factors == 0.0)
-    wait_steps = _wait_steps(own, horizon, dt)
-    keep = _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, steps + (wait_steps if stops else 0), dt,
-                     2.0 * d_safe + 1.0)
+    # two horizons: the candidate's and what follows it (a stop's way under way, or the resume)
+    keep = _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, 2 * steps, dt, 2.0 * d_safe + 1.0)
     cx, cy, cvx, cvy, clen, crole = cx[keep], cy[keep], cvx[keep], cvy[keep], clen[keep], crole[keep]
     n = cx.shape[0]
     nk = offsets.shape[0] * factors.shape[0]
@@ -282,7 +308,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
         course = (nominal_course + off) % 360.0
         for b in range(factors.shape[0]):
             fac = factors[b]
-            g, s_min, _, _, _, _, _ = _predict(px0, py0, psi0, u0, r0, course, nominal_speed * fac, 0.0, steps,
+            g, s_min, xe, ye, _, _, _ = _predict(px0, py0, psi0, u0, r0, course, nominal_speed * fac, 0.0, steps,
                                                dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
                                                k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk,
                                                dmin, ahead, crossed, side)
@@ -298,7 +324,12 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             if last_factor >= 0.0:  # speed given up costs the whole change, speed taken back a quarter
                 ch = k_change * (abs(off - last_offset) / 90.0 + max(0.0, last_factor - fac)
                                  + 0.25 * max(0.0, fac - last_factor))
-            cost[k] = worst + 0.1 * total + g + f + ch + (later if fac == 0.0 else 0.0)
+            if fac == 0.0:
+                after = later  # a stop: getting under way after the wait (L)
+            else:
+                after = _resume_cost(xe, ye, steps * dt, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen,
+                                     length, horizon, d_safe, t_w)
+            cost[k] = worst + 0.1 * total + g + f + ch + after
             near[k] = nearest
             who[k] = keep[nearest_i] if nearest_i >= 0 else -1
             shore[k] = s_min
