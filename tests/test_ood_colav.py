@@ -90,11 +90,14 @@ def test_a_give_way_vessel_is_never_given_a_port_alteration_while_a_starboard_on
 
 
 def test_the_stand_on_role_forbids_port_only_for_a_vessel_on_her_port_side(planner):
-    # a stand-on contact on the port side keeps the port-alteration penalty (Rule 17 c); on the
-    # starboard side the planner weighs her as close quarters (either side)
+    # a crossing stand-on contact on the port side (forward of the beam or abaft it) keeps the
+    # port-alteration penalty (Rule 17 c); on the starboard side, or overtaking, the planner weighs
+    # her as close quarters (either side)
     from oodsim.ood.colav import _role_for
-    assert _role_for(ROLE_CODES["stand-on"], 300.0) == ROLE_CODES["stand-on"]
-    assert _role_for(ROLE_CODES["stand-on"], 60.0) == ROLE_CODES["close-quarters"]
+    for rel in (300.0, 200.0):
+        assert _role_for(ROLE_CODES["stand-on"], rel, "crossing") == ROLE_CODES["stand-on"]
+    assert _role_for(ROLE_CODES["stand-on"], 60.0, "crossing") == ROLE_CODES["close-quarters"]
+    assert _role_for(ROLE_CODES["stand-on"], 300.0, "overtaking") == ROLE_CODES["close-quarters"]
     cost, _, _, _ = costs(planner, own(), [(-5000.0, 5000.0, 90.0, 15.0, "stand-on")])
     off, _ = best(cost)
     assert off >= 0.0  # never to port for a vessel on her port side
@@ -361,3 +364,21 @@ def test_a_course_that_only_carries_the_encounter_along_pays_for_resuming_into_h
     assert _resume_cost(0.0, 0.0, 0.0, 0.0, 15.0, *one, 180.0, w[0], w[2], w[3]) > 1.0
     ahead = [np.array([a]) for a in (0.0, 6000.0, 0.0, 15.0 * KNOT_IN_YDS, 180.0)]  # B ahead, as fast
     assert _resume_cost(0.0, 0.0, 0.0, 0.0, 15.0, *ahead, 180.0, w[0], w[2], w[3]) == 0.0
+
+
+def test_a_stand_on_vessel_that_must_hold_turns_for_another_encounter_not_to_port_for_her(planner):
+    # she must hold for A (crossing from her port side) and turns for another encounter: a port turn
+    # costs the Rule 17 c penalty on top of the hold term, a starboard one only the hold term
+    from oodsim.ood.colav import HOLD_NO_PORT, _role_for
+    assert _role_for(ROLE_CODES["hold"], 290.0, "crossing") == HOLD_NO_PORT
+    assert _role_for(ROLE_CODES["hold"], 290.0, "overtaking") == ROLE_CODES["hold"]
+    assert _role_for(ROLE_CODES["hold"], 45.0, "crossing") == ROLE_CODES["hold"]
+    a = contact_arrays((-30000.0, 30000.0, 90.0, 15.0, "hold"))  # far: only the role speaks
+    out = {}
+    for code in (ROLE_CODES["hold"], HOLD_NO_PORT):
+        c = evaluate(own(), 0.0, 15.0, *a[:5], np.array([code], dtype=np.int64), OFFSETS_DEG, SPEED_FACTORS, 0.0,
+                     -1.0, *NO_GRID, planner._w)[0]
+        out[code] = c.reshape(OFFSETS_DEG.shape[0], NF)
+    diff = out[HOLD_NO_PORT] - out[ROLE_CODES["hold"]]
+    port = OFFSETS_DEG < -2.0
+    assert np.allclose(diff[port], planner.weights.colreg) and np.allclose(diff[~port], 0.0)

@@ -61,6 +61,7 @@ ROLE_CODES = {
     "close-quarters": 5,  # best action whatever the side (Rules 8, 17 b)
     "hold": 6,           # own ship stands on and must still hold (Rule 17 a i): keep course and speed
 }
+HOLD_NO_PORT = 7  # hold, for a crossing vessel on her port side: nor turn to port, whatever else she does (Rule 17 c)
 OFFSETS_DEG = np.array([-90.0, -75.0, -60.0, -45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0,
                         105.0, 120.0])  # course offsets from the nominal course (+ = starboard)
 SPEED_FACTORS = np.array([1.0, 0.5, 0.0])  # of the nominal speed (Johansen et al.: full, half, stop)
@@ -180,8 +181,10 @@ class Planner:
         return 0.25 * self.params["tcpa_danger"] if t is None else t
 
     def choose(self, own: str, nominal_course: float, nominal_speed: float, roles: dict[str, str],
-               last_offset: float = 0.0, last_factor: float = -1.0) -> Choice | None:
-        """The least-cost manoeuvre for `own` (None if she is not in this cycle's frames)."""
+               last_offset: float = 0.0, last_factor: float = -1.0,
+               situations: dict[str, str] | None = None) -> Choice | None:
+        """The least-cost manoeuvre for `own` (None if she is not in this cycle's frames); `situations`
+        (other -> "crossing", "overtaking", ...) decide where Rule 17 c forbids a port turn."""
         if self.ships is None:
             return None
         i = self._own_row(own)
@@ -195,7 +198,7 @@ class Planner:
         ownv = np.array([s[0], s[1], s[2], s[3], s[13], td, self._speed_time(cls), s[7],
                          1.5 * gnct, 0.4 * gnct, current, float(s[5]) / max(float(nominal_speed), 0.1),
                          self.weights.stop_budget_s - self._stopped_for(own, float(s[5]))])
-        names, cx, cy, cvx, cvy, clen, crole = self._contacts(i, float(s[0]), float(s[1]), roles)
+        names, cx, cy, cvx, cvy, clen, crole = self._contacts(i, float(s[0]), float(s[1]), roles, situations or {})
         self.calls += 1
         grid, x0, y0, cell = self.grid
         offsets = _with_current(OFFSETS_DEG, current)
@@ -218,7 +221,7 @@ class Planner:
                       near_who=names[who[k]] if who[k] >= 0 else "", shore_yd=float(shore[k]),
                       keep_cost=float(cost[keep]), keep_near_yd=float(near[keep]), other_side=other_text)
 
-    def _contacts(self, i: int, x: float, y: float, roles: dict[str, str]):
+    def _contacts(self, i: int, x: float, y: float, roles: dict[str, str], situations: dict[str, str]):
         """Own ship i's contacts as arrays: names, positions, velocities (yd/s), lengths, role codes."""
         con = self.contacts
         if con is None or len(con) == 0 or con.own is None:
@@ -234,7 +237,7 @@ class Planner:
         cvy = xs * np.cos(xh)
         clen = np.array([_class_length(con.sym[j][0]) for j in range(lo, hi)])
         rel = rows[:, 2]
-        crole = np.array([_role_for(ROLE_CODES.get(roles.get(nm, "monitor"), 0), rel[k])
+        crole = np.array([_role_for(ROLE_CODES.get(roles.get(nm, "monitor"), 0), rel[k], situations.get(nm, ""))
                           for k, nm in enumerate(names)], dtype=np.int64)
         return names, cx, cy, cvx, cvy, clen, crole
 
@@ -247,11 +250,16 @@ def _with_current(offsets: np.ndarray, current: float, near: float = 7.5) -> np.
     return np.append(offsets, current)
 
 
-def _role_for(code: int, rel_bearing: float) -> int:
-    """A stand-on vessel acting alone may not turn to port for a vessel crossing from her port side
-    (Rule 17 c): the port-alteration penalty applies to stand-on contacts forward of her port beam."""
-    if code == ROLE_CODES["stand-on"] and not 270.0 <= rel_bearing < 360.0:
+def _role_for(code: int, rel_bearing: float, situation: str) -> int:
+    """Rule 17 c: a stand-on vessel in a crossing does not turn to port for the vessel on her own port
+    side (relative bearing 180-360), whether she acts alone or must still hold and turns for another
+    encounter: the port-alteration penalty goes with those contacts (stand-on, HOLD_NO_PORT); a
+    stand-on contact elsewhere is weighed as close quarters (either side)."""
+    port_side = situation == "crossing" and 180.0 <= rel_bearing < 360.0
+    if code == ROLE_CODES["stand-on"] and not port_side:
         return ROLE_CODES["close-quarters"]
+    if code == ROLE_CODES["hold"] and port_side:
+        return HOLD_NO_PORT
     return code
 
 
@@ -299,7 +307,7 @@ def plan_host_function(planner: Planner):
         pairs = {str(roles[k]): str(roles[k + 1]) for k in range(0, len(roles) - 2, 3)}
         situations = {str(roles[k]): str(roles[k + 2]) for k in range(0, len(roles) - 2, 3)}
         choice = planner.choose(str(own), float(course), float(speed), pairs, float(last_offset),
-                                float(last_factor))
+                                float(last_factor), situations)
         if choice is None:
             return [float(course), float(speed), 0.0, 1.0, "no picture of own ship: hold course and speed"]
         return [choice.course, choice.speed, choice.offset, choice.factor, why_plan(choice, pairs, situations)]

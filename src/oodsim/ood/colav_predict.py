@@ -132,7 +132,7 @@ def _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, steps, dt, reach):
     keep = np.empty(cx.shape[0], dtype=np.int64)
     n = 0
     for i in range(cx.shape[0]):
-        near = crole[i] == 1 or crole[i] == 6
+        near = crole[i] == 1 or crole[i] >= 6
         j = 0
         while not near and j <= steps:
             t = j * dt
@@ -196,8 +196,10 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, under_way
         role = crole[i]
         if near_only and c <= 0.0:
             pass  # her path never comes near: the role has nothing to say
-        elif role == 6:
+        elif role >= 6:  # hold (7: and no port turn for a crossing vessel on her port side)
             c += k_hold * moved  # keep course and speed; a speed lost for another encounter may come back
+            if role == 7 and off < -2.0:
+                c += k_colreg
         else:
             if (role == 1 or role == 2 or role == 4) and off < -2.0:
                 c += k_colreg
@@ -280,7 +282,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     cur_off, cur_fac = (own[10], own[11]) if own.shape[0] >= 12 else (0.0, 1.0)
     avoiding = False
     for i in range(crole.shape[0]):
-        if crole[i] >= 1 and crole[i] != 6:
+        if 1 <= crole[i] <= 5:
             avoiding = True
     px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
                                                               own[5], own[6], own[7], own[8], own[9])
