@@ -539,12 +539,14 @@ SEED30_RAYS = dict(p90=1433.1, p60=1817.5, p30=2305.0, s30=4093.3, s60=1043.9, s
 def test_a_shore_turn_under_way_goes_on_30_not_90_when_the_whole_turn_sweeps_toward_nearer_shore(eng):
     def within(**kw):
         r = {**SEED30_RAYS, **kw}
-        return float(eng.eval(f"(open-turn-within 1 {r['p90']} {r['p60']} {r['p30']} {r['s30']} {r['s60']} "
+        return float(eng.eval(f"(reachable-turn 1 {r['p90']} {r['p60']} {r['p30']} {r['s30']} {r['s60']} "
                               f"{r['s90']} {3 * CV_TD} {CV_TD})"))
     assert within() == 30.0
     assert within(s60=4100.0) == 90.0  # the 60-degree ray clear farther than the 30: as before
     assert within(s60=2000.0, s30=2100.0) == 90.0  # her whole turn fits that side: as before
-    assert within(s30=2000.0) == 90.0  # the 30-degree ray inside her path turned 60 (1.3 x 1.2 TD)
+    # the 30-degree ray inside her path turned 60 (1.3 x 1.2 TD) and her whole turn not fitting: her
+    # path reaches only the 30, however clear the 90-degree ray (lake seeds 10062, 10243, lake-5 10410)
+    assert within(s30=2000.0) == 30.0
     eng.env.assert_string("(shore-turn (own CG-52) (heading 293.0))")
     o = eng.decide(0.0, swinging(0.28, heading=273.9, ordered=293.0, speed=14.6, td=CV_TD),
                    shore=rays(**SEED30_RAYS))

@@ -60,7 +60,7 @@
   that side (open-turn-on) -- whichever rule ordered the turn; else the open-side turn (open-side-turn),
   moved to the other side when it would turn her toward a contact (shore-side-clear-of-contacts,
   collision.clp); if that would reverse a shore turn under way (not-reversing), the open-side turn
-  on the side she is turning to (open-turn-within): a turn under way is re-evaluated on its own
+  on the side she is turning to, as far as her path reaches (reachable-turn): a turn under way is re-evaluated on its own
   side, not dropped -- unless it is ending (less than shore-turn-ending to go), her turn to that
   side does not fit and the other side's does (fitting-side).
   (create$ turn chart-turn): chart-turn is the turn the chart alone gave when a contact moved it."
@@ -75,7 +75,7 @@
           (and (< (abs (angle-diff ?heading ?ordered)) ?*shore-turn-ending*)
                (= (fitting-side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td) (sign ?tu))))
    then (create$ ?tu ?tu0)
-   else (bind ?tu (open-turn-within ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
+   else (bind ?tu (reachable-turn ?dir ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
         (create$ ?tu ?tu)))
 
 (deffunction why-shore-proposal "Why of taking a zone proposal (its own why, or made from its why-fn)."

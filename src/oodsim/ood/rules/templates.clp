@@ -419,21 +419,25 @@
    else (if (<= ?a 60.0) then ?r60
    else (if (< ?a 90.0) then (min ?r60 ?r90) else ?r90)))))
 
-;; Beyond the seed: a shore turn under way is re-evaluated on its own side (shore-open-turn), and
-;; open-turn-on gives the whole 90 degrees when no ray on that side is clear beyond the need; with a
-;; shore on her 60-degree ray nearer than on her 30, that whole turn sweeps her onto it
-;; (docs/incidents.md, 'Shore and zone rules': a turn under way swept onto the face).
-(deffunction open-turn-within "Signed turn (deg) to side ?side for a turn under way: open-turn-on,
-  but 30 degrees instead of the whole 90 when that turn does not fit (turn-fits) and the 30-degree
-  ray is clear farther than the 60 and beyond where her path turned 60 crosses it (clears-turned-60):
-  turning on past 30 would sweep her toward the nearer shore."
+;; Beyond the seed: a ray clear from where she is says nothing of the water her path crosses to
+;; reach it.  A heading is open to her only when her turning path reaches it: a 30-degree turn always
+;; (the least turn; her speed is decided by shore-stop-speed), a 60-degree one when the 30-degree ray
+;; clears where her path turned 60 crosses it (clears-turned-60), the whole 90 when her turning path
+;; fits (turn-fits).  A ray clear beyond the need past a face her turn sweeps across is not open
+;; water (docs/incidents.md, 'Shore and zone rules': a turn under way swept onto the face; the turn
+;; widened past the channel onto the island).
+(deffunction reachable-turn "Signed turn (deg) to side ?side (+1 starboard, -1 port) for a turn
+  under way: of the 30/60/90-degree turns her path reaches (30 always, 60 when clears-turned-60,
+  90 when turn-fits), the smallest whose ray is clear beyond ?need, else the one whose ray is clear
+  farthest (the wider on a tie)."
   (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
-  (bind ?tu (open-turn-on ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
   (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
-  (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
-  (if (and (>= (abs ?tu) 90.0) (> ?r30 ?r60) (clears-turned-60 ?r30 ?td)
-           (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
-   then (* (sign ?tu) 30.0) else ?tu))
+  (bind ?r60 (if (clears-turned-60 ?r30 ?td) then (if (> ?side 0) then ?s60 else ?p60) else -1.0))
+  (bind ?r90 (if (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td) then (if (> ?side 0) then ?s90 else ?p90)
+              else -1.0))
+  (bind ?b (if (>= ?r30 ?need) then 30.0 else (if (>= ?r60 ?need) then 60.0 else (if (>= ?r90 ?need) then 90.0
+            else (if (and (> ?r30 ?r60) (> ?r30 ?r90)) then 30.0 else (if (> ?r60 ?r90) then 60.0 else 90.0))))))
+  (* (if (> ?side 0) then 1.0 else -1.0) ?b))
 
 (deffunction shore-level "Intent level of a shore turn: ?*shore-emergency* (minus ?below) when the
   shore is inside shore-emergency-factor * the limit, else ?normal."
