@@ -47,8 +47,12 @@ def test_shore_ahead_turns_toward_the_open_side(eng):
 
 def test_open_side_turns_wider_when_the_30_degree_ray_is_blocked(eng):
     sh = shore(ahead=900.0, port=200.0)
-    sh["clear"][0, 3] = 800.0  # 030 rel blocked too, 060 open
+    sh["clear"][0, 3] = 1600.0  # 030 rel not clear beyond the need (3,000 yd), 060 open
     assert eng.decide(0.0, one(), shore=sh)[0].heading == 60.0
+    # 030 rel blocked inside where her path turned 60 crosses it (1.3 x 1.2 TD): her path does not
+    # reach the 60-degree ray, however open; the least turn
+    sh["clear"][0, 3] = 800.0
+    assert OODEngine("lake").decide(0.0, one(), shore=sh)[0].heading == 30.0
 
 
 def test_no_order_when_the_shore_is_beyond_get_no_closer_than(eng):
@@ -173,15 +177,19 @@ def rays(p90, p60, p30, s30, s60, s90, ahead, fwd, fwd_rel=0.0):
                 nearest_range=[min(ahead, fwd, p90, p60, p30, s30, s60, s90)])
 
 
+# The oiler's steady swing at 15 kt with the helm over: her turning circle, u / (TD / 2) (deg/s).
+AOR_SWING = -np.degrees(15.0 * 0.5626 / (0.5 * AOR_TD))
+
+
 def test_a_shore_turn_whose_ordered_heading_closes_on_the_shore_is_widened(eng):
-    # a shore turn to port, 168 -> 078 (starboard blocked) ...
+    # a shore turn to port, 168 -> 078 (starboard blocked, her whole turn to port fits) ...
     first = eng.decide(0.0, one(heading=168.3, td=AOR_TD),
-                       shore=rays(BIG, 300.0, 300.0, 300.0, 300.0, 300.0, ahead=1000.0, fwd=1000.0))
+                       shore=rays(BIG, 1200.0, 1200.0, 300.0, 300.0, 300.0, ahead=1000.0, fwd=1000.0))
     assert first[0].heading == pytest.approx(78.3)  # the state below is built on it (the port beam: the one open ray)
-    # ... half-way round (126.8) the island tip is 662 yd on the port 30-deg ray and 1,248 yd on the
-    # 60 (the ray nearest 078) and 807 yd ahead: 078 leads onto it.  The old rules kept 078 (turning
-    # the right way: no new order) and she grounded; now the turn is widened.
-    o = eng.decide(1.0, one(heading=126.8, ordered=78.3, td=AOR_TD),
+    # ... half-way round (126.8), swinging on her circle, the island tip is 662 yd on the port 30-deg
+    # ray and 1,248 yd on the 60 (the ray nearest 078) and 807 yd ahead: 078 leads onto it.  The old
+    # rules kept 078 (turning the right way: no new order) and she grounded; now the turn is widened.
+    o = eng.decide(1.0, swinging(AOR_SWING, heading=126.8, ordered=78.3, speed=15.0),
                    shore=rays(BIG, 1248.0, 662.0, 4431.0, 2923.0, 2088.0, ahead=807.0, fwd=662.0, fwd_rel=324.0))
     assert len(o) == 1 and o[0].rules[-1] == "shore-near-steer-open-side"
     # widened: on to port past 078 (keeping 078 was the grounding)
@@ -191,8 +199,8 @@ def test_a_shore_turn_whose_ordered_heading_closes_on_the_shore_is_widened(eng):
 def test_a_shore_turn_toward_open_water_is_kept(eng):
     # the same turn with the ray nearest 078 (port 60) clear: no new order
     eng.decide(0.0, one(heading=168.3, td=AOR_TD),
-               shore=rays(BIG, 300.0, 300.0, 300.0, 300.0, 300.0, ahead=1000.0, fwd=1000.0))
-    o = eng.decide(1.0, one(heading=126.8, ordered=78.3, td=AOR_TD),
+               shore=rays(BIG, 1200.0, 1200.0, 300.0, 300.0, 300.0, ahead=1000.0, fwd=1000.0))
+    o = eng.decide(1.0, swinging(AOR_SWING, heading=126.8, ordered=78.3, speed=15.0),
                    shore=rays(BIG, BIG, 662.0, 4431.0, 2923.0, 2088.0, ahead=807.0, fwd=662.0, fwd_rel=324.0))
     assert o == []
 
@@ -399,17 +407,25 @@ def test_a_shore_turn_ending_is_reversed_to_the_side_that_fits(eng):
     assert o == [] or "to starboard" in o[0].why
 
 
-def test_open_turn_most_is_the_smallest_clear_turn_else_the_ray_with_most_water(eng):
-    def most(side, r30, r60, r90, need=2460.0):
+def test_a_shore_turn_is_the_smallest_clear_turn_her_path_reaches_else_the_ray_with_most_water(eng):
+    def most(side, r30, r60, r90, need=2460.0, td=100.0):
         other = 100.0
         rs = (r90, r60, r30, other, other, other) if side < 0 else (other, other, other, r30, r60, r90)
-        return float(eng.eval(f"(open-turn-most {side} {' '.join(str(r) for r in rs)} {need})"))
+        return float(eng.eval(f"(reachable-turn {side} {' '.join(str(r) for r in rs)} {need} {td})"))
+    # a small ship (TD 100 yd) reaches every turn: the rays alone decide
     assert most(1, 2500.0, 3000.0, 3000.0) == 30.0  # the smallest turn whose ray is clear beyond the need
     assert most(-1, 1000.0, 2500.0, 3000.0) == -60.0
     assert most(1, 2314.0, 1475.0, 1238.0) == 30.0  # none clear: the ray with the most water (lake seed 21)
     assert most(-1, 1000.0, 1500.0, 1200.0) == -60.0
     assert most(1, 1000.0, 1000.0, 1200.0) == 90.0
     assert most(1, 1000.0, 1000.0, 1000.0) == 90.0  # a tie: the wider turn
+    # the carrier: a ray clear beyond the need counts only where her turning path reaches it -- the
+    # 90 when her whole turn fits (turn-fits), the 60 when her 30-degree ray clears her path turned
+    # 60 (clears-turned-60); the 30 always (lake-5 seed 10427: 90 to port onto the island's NW corner)
+    assert most(-1, 1809.0, 1396.0, BIG, need=3 * CV_TD, td=CV_TD) == -30.0
+    assert most(1, 2154.0, 1317.0, BIG, need=3 * CV_TD, td=CV_TD) == 30.0
+    assert most(1, 2500.0, BIG, 1000.0, need=3 * CV_TD, td=CV_TD) == 60.0  # her 30 ray clears her path turned 60
+    assert most(1, 2000.0, 2000.0, BIG, need=3 * CV_TD, td=CV_TD) == 90.0  # her whole turn fits
 
 
 # Lake seed 21 at t = 3,270 s (scenario lake-aor-channel-west-face-south at t = 120 s): the oiler at

@@ -315,21 +315,6 @@
    then (and (>= ?s30 (* 1.1 ?m)) (>= ?s60 (* 1.15 ?m)) (>= ?s90 ?m))
    else (and (>= ?p30 (* 1.1 ?m)) (>= ?p60 (* 1.15 ?m)) (>= ?p90 ?m))))
 
-;; Beyond the seed: a fresh open-side turn when no ray on that side is clear beyond the need goes
-;; to the ray with the most open water, not the whole 90 degrees: the whole turn can take her onto a
-;; nearer shore abeam, where after her advance no turn fits and her head reach is longer than the
-;; water ahead (docs/incidents.md, 'Shore and zone rules': the whole 90 onto the far shore).
-(deffunction open-turn-most "Signed turn (deg) to side ?side (+1 starboard, -1 port): the smallest of
-  30/60/90 whose ray is clear beyond ?need, else the one whose ray is clear farthest (the wider
-  on a tie): a turn toward a nearer shore than another would leaves her less room to turn again."
-  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need)
-  (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
-  (bind ?r60 (if (> ?side 0) then ?s60 else ?p60))
-  (bind ?r90 (if (> ?side 0) then ?s90 else ?p90))
-  (bind ?b (if (>= ?r30 ?need) then 30.0 else (if (>= ?r60 ?need) then 60.0 else (if (>= ?r90 ?need) then 90.0
-            else (if (and (> ?r30 ?r60) (> ?r30 ?r90)) then 30.0 else (if (> ?r60 ?r90) then 60.0 else 90.0))))))
-  (* (if (> ?side 0) then 1.0 else -1.0) ?b))
-
 ;; Beyond the seed: a turn of 30 or 60 degrees onto open water does not sweep the whole circle that
 ;; turn-fits checks.  Her path (a run of advance - TD/2, then the circle) turned 60 degrees is 0.93 TD
 ;; out at 16 degrees, and its straight leg crosses the 30-degree ray 1.3 TD out; turned 30, 0.71 TD
@@ -340,6 +325,28 @@
   crosses it: beyond 1.3 * shore-fit-factor * ?td."
   (?r30 ?td)
   (>= ?r30 (* 1.3 ?*shore-fit-factor* ?td)))
+
+;; Beyond the seed: a ray clear from where she is says nothing of the water her path crosses to
+;; reach it.  A heading is open to her only when her turning path reaches it: a 30-degree turn always
+;; (the least turn; her speed is decided by shore-stop-speed), a 60-degree one when the 30-degree ray
+;; clears where her path turned 60 crosses it (clears-turned-60), the whole 90 when her turning path
+;; fits (turn-fits).  A ray clear beyond the need past a face her turn sweeps across is not open
+;; water; and when no reachable ray is clear beyond the need, the one with the most water: a turn
+;; toward a nearer shore than another would leaves her less room to turn again (docs/incidents.md,
+;; 'Shore and zone rules': the whole 90 onto the far shore; a turn under way swept onto the face;
+;; a turn widened onto the island).
+(deffunction reachable-turn "Signed turn (deg) to side ?side (+1 starboard, -1 port), fresh or
+  under way: of the 30/60/90-degree turns her path reaches (30 always, 60 when clears-turned-60,
+  90 when turn-fits), the smallest whose ray is clear beyond ?need, else the one whose ray is clear
+  farthest (the wider on a tie)."
+  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
+  (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
+  (bind ?r60 (if (clears-turned-60 ?r30 ?td) then (if (> ?side 0) then ?s60 else ?p60) else -1.0))
+  (bind ?r90 (if (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td) then (if (> ?side 0) then ?s90 else ?p90)
+              else -1.0))
+  (bind ?b (if (>= ?r30 ?need) then 30.0 else (if (>= ?r60 ?need) then 60.0 else (if (>= ?r90 ?need) then 90.0
+            else (if (and (> ?r30 ?r60) (> ?r30 ?r90)) then 30.0 else (if (> ?r60 ?r90) then 60.0 else 90.0))))))
+  (* (if (> ?side 0) then 1.0 else -1.0) ?b))
 
 (deffunction open-turn-fits "TRUE if a turn of 30 or 60 degrees to side ?side (+1 starboard, -1 port)
   onto a ray clear beyond ?need fits her path: the shore ahead ?ahead beyond shore-fit-factor * ?td
@@ -364,13 +371,14 @@
 (deffunction open-side-turn "Signed turn (deg) toward the side whose turn fits (fitting-side),
   or, when both or neither fit, side ?away when it is not 0 (+1 starboard, -1 port: away from a near
   point of land on the bow, see shore-away-side), else the side with more open water: the smallest
-  of 30/60/90 whose ray is clear beyond ?need, else the one clear farthest (open-turn-most)."
+  of the 30/60/90-degree turns her path reaches whose ray is clear beyond ?need, else the one clear
+  farthest (reachable-turn)."
   (?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td ?away)
   (bind ?side (fitting-side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
-  (open-turn-most (if (<> ?side 0) then ?side
-                 else (if (<> ?away 0) then ?away
-                 else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1)))
-                ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need))
+  (reachable-turn (if (<> ?side 0) then ?side
+                  else (if (<> ?away 0) then ?away
+                  else (if (>= (max ?s30 ?s60 ?s90) (max ?p30 ?p60 ?p90)) then 1 else -1)))
+                  ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td))
 
 ;; Beyond the seed: a ship already swinging is on her circle.  turn-fits assumes she starts from a
 ;; steady course (a run of half a TD before the circle); a ship turning at r deg/s at v kt is on a
@@ -419,25 +427,6 @@
    else (if (<= ?a 60.0) then ?r60
    else (if (< ?a 90.0) then (min ?r60 ?r90) else ?r90)))))
 
-;; Beyond the seed: a ray clear from where she is says nothing of the water her path crosses to
-;; reach it.  A heading is open to her only when her turning path reaches it: a 30-degree turn always
-;; (the least turn; her speed is decided by shore-stop-speed), a 60-degree one when the 30-degree ray
-;; clears where her path turned 60 crosses it (clears-turned-60), the whole 90 when her turning path
-;; fits (turn-fits).  A ray clear beyond the need past a face her turn sweeps across is not open
-;; water (docs/incidents.md, 'Shore and zone rules': a turn under way swept onto the face; the turn
-;; widened past the channel onto the island).
-(deffunction reachable-turn "Signed turn (deg) to side ?side (+1 starboard, -1 port) for a turn
-  under way: of the 30/60/90-degree turns her path reaches (30 always, 60 when clears-turned-60,
-  90 when turn-fits), the smallest whose ray is clear beyond ?need, else the one whose ray is clear
-  farthest (the wider on a tie)."
-  (?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?need ?td)
-  (bind ?r30 (if (> ?side 0) then ?s30 else ?p30))
-  (bind ?r60 (if (clears-turned-60 ?r30 ?td) then (if (> ?side 0) then ?s60 else ?p60) else -1.0))
-  (bind ?r90 (if (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td) then (if (> ?side 0) then ?s90 else ?p90)
-              else -1.0))
-  (bind ?b (if (>= ?r30 ?need) then 30.0 else (if (>= ?r60 ?need) then 60.0 else (if (>= ?r90 ?need) then 90.0
-            else (if (and (> ?r30 ?r60) (> ?r30 ?r90)) then 30.0 else (if (> ?r60 ?r90) then 60.0 else 90.0))))))
-  (* (if (> ?side 0) then 1.0 else -1.0) ?b))
 
 (deffunction shore-level "Intent level of a shore turn: ?*shore-emergency* (minus ?below) when the
   shore is inside shore-emergency-factor * the limit, else ?normal."
