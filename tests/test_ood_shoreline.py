@@ -542,6 +542,21 @@ def test_the_carrier_in_the_south_channel_goes_down_it_not_onto_the_south_shore(
     assert stops == []  # she never had to take way off
 
 
+def test_the_carrier_in_the_south_channel_turns_no_farther_than_her_path_reaches(oodsim_cmd, tmp_path):
+    # lake seed 10062 (scenario lake-cv-channel-turn-widened): westbound in the channel south of the
+    # island, a 30-degree shore turn onto the channel's axis was widened under way to the whole 90
+    # onto a ray clear past the island's east end, which her turning path could not reach; aground on
+    # the island's tip at t = 378 s on 5d6151b.  Outcome: no grounding or collision, room to the
+    # shore all the way, and no long stop.
+    from oodsim.evaluate.runner import LONG_STOP_S, STOP_KT
+    from oodsim.evaluate.tracks import long_stops, read_tracks
+    out = tmp_path / "run"
+    events, near = _carrier_clear_run(oodsim_cmd, out, "lake-cv-channel-turn-widened")
+    assert near.min() > 0.2 * CV_TD
+    tr = read_tracks(out)
+    assert not long_stops(tr, tr.surface_ids(), STOP_KT, LONG_STOP_S)
+
+
 # Lake seed 30 at t = 5,672 s (with fitting-side; seed 76 at t = 6,941 s alike): the carrier in the
 # south channel swinging to starboard at 0.28 deg/s in a shore turn for 293 (the channel's axis), the
 # island's face 1,003 yd on her starboard bow (63 deg), 1,044 yd of water on her starboard 60-degree
