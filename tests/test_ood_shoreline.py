@@ -259,7 +259,7 @@ CV_TD = 1392.2  # the carrier's tactical diameter as the rules get it (get-no-cl
 # from where she is) called starboard open -- 0.6 TD needed on the 30-degree ray, 1,405 yd there --
 # and she turned onto the tip.  Her real path needs 1.1 x 1.2 TD = 1,838 yd on that ray: neither side
 # holds it, so she turns away from the tip, to port -- 30 degrees, toward her port ray with the most
-# water (2,866 yd; open-turn-most), not the whole 90 onto the shore 1,582 yd on her port beam.
+# water (2,866 yd; reachable-turn), not the whole 90 onto the shore 1,582 yd on her port beam.
 def test_the_carrier_does_not_turn_toward_a_point_her_advance_reaches(eng):
     o = eng.decide(0.0, one(heading=271.8, td=CV_TD),
                    shore=rays(1582.0, 1929.0, 2866.0, 1405.0, 1582.0, BIG, ahead=5191.0, fwd=1377.0,
