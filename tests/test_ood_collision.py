@@ -259,6 +259,37 @@ def test_imazu_17_end_to_end_passes(oodsim_cmd, tmp_path):
     assert row["first_change_dir"] == "starboard"
 
 
+def _imazu_case(oodsim_cmd, tmp_path, case):
+    p = subprocess.run(oodsim_cmd + ["eval", "imazu", "--cases", str(case), "--processes", "1", "--quiet",
+                                     "--out", str(tmp_path / "im")], capture_output=True, text=True, timeout=240)
+    assert p.returncode == 0, p.stderr
+    row = json.loads(p.stdout.strip().splitlines()[-1])["cases"][0]
+    events = [json.loads(line) for line in open(tmp_path / "im" / f"imazu-{case:02d}" / "events.jsonl")]
+    return row, [e for e in events if e["kind"] == "order" and e["entity"] == row["own"]]
+
+
+def test_imazu_04_does_not_run_beside_a_vessel_that_holds_on(oodsim_cmd, tmp_path):
+    # Acting as stand-on for TS1 (Rule 17 a ii), own ship once turned onto TS1's own course and ran
+    # 2,398 yd abeam of her to the end of the run: the resume cost makes her turn far enough to pass
+    # astern of her, and she resumes and reaches her goal
+    row, orders = _imazu_case(oodsim_cmd, tmp_path, 4)
+    assert row["arrived"] and row["collisions"] == 0 and row["min_distance_yd"] >= 1000.0, row
+    assert row["first_change_dir"] == "starboard"
+    assert any(o["rules"][-1] in ("colreg-resume-goal", "transit-goal-steer") for o in orders)
+
+
+def test_imazu_11_slows_once_and_does_not_alternate_her_speed(oodsim_cmd, tmp_path):
+    # Standing on for TS1 and giving way to TS2 she slows; coming back to full speed while she still
+    # gives way pays Rule 8 b as holding on would, so the speed does not flip between full and half
+    # at every replan (it did every 5 s for six minutes, passing TS1 at 879 yd)
+    row, orders = _imazu_case(oodsim_cmd, tmp_path, 11)
+    assert row["collisions"] == 0 and row["min_distance_yd"] >= 1000.0, row
+    speeds = [o for o in orders if abs(o["speed"] - o["prev_speed"]) >= 1.0]
+    flips = [b for a, b in zip(speeds, speeds[1:]) if b["t"] - a["t"] < 60.0 and (b["speed"] - b["prev_speed"])
+             * (a["speed"] - a["prev_speed"]) < 0.0]
+    assert not flips, flips
+
+
 # Collisions found by `oodsim eval lake` (2 h runs), kept as deterministic scenarios started a little
 # before the trouble from the run's tracks; each collided with the rules before its fix.
 COLLISION_SCENARIOS = ["lake-standon-port-turn", "lake-zone-turn-contact", "lake-giveway-stale-course"]
