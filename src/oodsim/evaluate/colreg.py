@@ -196,9 +196,10 @@ def score_rule15(give_way, stand_on, tr: Tracks, t0, t1, turn_limit: float = 10.
 
 
 def free_to_act(stand_on, give_way, geo: PairGeometry, tr: Tracks, k_onset, t, params):
-    """Rule 17 a ii / b at time t for one pair: (free, why not, the geometry as text).  Free when the give-way ship has not
-    acted since the onset (turned < not_acting_turn, speed changed < not_acting_speed) and CPA <
-    cpa_risk within tcpa_stand_on, or at close quarters (CPA < cpa_danger within tcpa_danger)."""
+    """Rule 17 a ii / b at time t for one pair: (free, why not, the geometry as text).  Free when the
+    give-way ship has not acted since the onset (turned < not_acting_turn, speed changed <
+    not_acting_speed) and CPA < cpa_risk within tcpa_stand_on, or at close quarters (CPA < cpa_danger
+    within tcpa_danger)."""
     k = tr.index_at(t)
     turned = abs(float(norm180(tr.heading[give_way][k] - tr.heading[give_way][k_onset])))
     slowed = abs(float(tr.speed[give_way][k] - tr.speed[give_way][k_onset]))

@@ -302,6 +302,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     ahead = np.empty(n, dtype=np.bool_)
     crossed = np.empty(n, dtype=np.bool_)
     side = np.empty(n)
+    under_way = cur_fac >= 0.25  # she makes way now: the Rule 8 b term applies (getting under way is apparent)
     later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0,
                             y0, cell, w) if stops else 0.0
     k = 0
@@ -318,7 +319,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             dfac = abs(fac - cur_fac)
             moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
             worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
-                                                              moved, cur_fac >= 0.25, False, w)
+                                                              moved, under_way, False, w)
             f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
             if avoiding and dfac < 0.05 and 1.0 < step < alter_min - 1e-9:
                 f += k_small  # each alteration readily apparent: hold it, or change by alter or more

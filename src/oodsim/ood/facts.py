@@ -80,6 +80,7 @@ def check_layouts(env, layouts=LAYOUTS) -> None:
                     raise UserError(f"templates.clp: deftemplate {lay.template} slot {name!r} is "
                                     f"{'/'.join(types[name])}, ood/facts.py writes a {want}")
 
+
 @dataclass
 class Frame:
     """One cycle's facts of one template, rows in key order.
