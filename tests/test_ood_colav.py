@@ -41,7 +41,7 @@ def costs(planner, ownv, cs, last=(0.0, -1.0), grid=NO_GRID, w=None, heading=Non
     """evaluate's (cost, near, who, shore), each as an (offset, factor) table."""
     out = evaluate(ownv, float(ownv[2] if heading is None else heading), float(ownv[3] if speed is None else speed),
                    *contact_arrays(*cs), OFFSETS_DEG, SPEED_FACTORS, float(last[0]), float(last[1]),
-                   *grid, planner._w if w is None else w)
+                   *grid, planner._w if w is None else w, False)
     return [a.reshape(OFFSETS_DEG.shape[0], NF) for a in out]
 
 
@@ -333,6 +333,42 @@ def test_a_contact_dropped_as_out_of_reach_never_comes_within_twice_d_safe_of_an
     assert 30 < dropped < 270
 
 
+def test_pruning_predicts_fewer_candidates_and_chooses_what_predicting_all_of_them_does(planner):
+    # 200 random scenes (1-4 contacts of random roles, her present order and last choice random, the
+    # lake's chart): the pruned evaluation picks the same candidate, costs it and the nominal course and
+    # speed the same, has the same best on each side (the why quotes it), and gives every candidate it
+    # did not predict a cost no more than its real one and above its side's best
+    rng = np.random.default_rng(11)
+    grid = distance_grid(load_chart("roys_lake"))
+    water = np.argwhere(grid[0] > 400.0)
+    roles = list(ROLE_CODES)
+    predicted = total = 0
+    for _ in range(200):
+        a, b = water[rng.integers(len(water))]
+        x, y = grid[1] + (a + 0.5) * grid[3], grid[2] + (b + 0.5) * grid[3]
+        ownv = np.append(own(x, y, rng.uniform(0, 360), rng.uniform(0, 20)),
+                         [rng.choice(OFFSETS_DEG), rng.choice(SPEED_FACTORS), rng.uniform(0, 600)])
+        cs = [(x + rng.uniform(-8000, 8000), y + rng.uniform(-8000, 8000), rng.uniform(0, 360), rng.uniform(0, 25),
+               roles[rng.integers(len(roles))]) for _ in range(rng.integers(1, 5))]
+        args = (ownv, float(ownv[2]), 15.0, *contact_arrays(*cs), OFFSETS_DEG, SPEED_FACTORS,
+                float(rng.choice(OFFSETS_DEG)), float(rng.choice([-1.0, 1.0, 0.5, 0.0])), *grid, planner._w)
+        full, part = evaluate(*args, False), evaluate(*args, True)
+        cf, cp = full[0], part[0]
+        assert np.argmin(cp) == np.argmin(cf)
+        cand = np.repeat(OFFSETS_DEG, NF)
+        for side in (cand < 0.0, cand == 0.0, cand > 0.0):
+            j = int(np.argmin(np.where(side, cf, np.inf)))
+            assert int(np.argmin(np.where(side, cp, np.inf))) == j
+            assert [a[j] for a in part] == [a[j] for a in full]
+            out = side & np.isnan(part[1])
+            assert np.all(cp[out] <= cf[out]) and np.all(cp[out] > cf[j])
+        keep = OFFSETS_DEG.tolist().index(0.0) * NF
+        assert [a[keep] for a in part] == [a[keep] for a in full]
+        predicted += int(np.isfinite(part[1]).sum())
+        total += cp.shape[0]
+    assert predicted < 0.7 * total
+
+
 def test_a_give_way_contact_far_off_still_pays_for_crossing_her_course_ahead(planner):
     # Rule 15's crossing-ahead term has no range: a give-way contact is never dropped as out of reach
     # (she is 20,900 yd off, crossing own ship's bow line 6,000 yd ahead: holding on crosses ahead of her)
@@ -377,7 +413,7 @@ def test_a_stand_on_vessel_that_must_hold_turns_for_another_encounter_not_to_por
     out = {}
     for code in (ROLE_CODES["hold"], HOLD_NO_PORT):
         c = evaluate(own(), 0.0, 15.0, *a[:5], np.array([code], dtype=np.int64), OFFSETS_DEG, SPEED_FACTORS, 0.0,
-                     -1.0, *NO_GRID, planner._w)[0]
+                     -1.0, *NO_GRID, planner._w, False)[0]
         out[code] = c.reshape(OFFSETS_DEG.shape[0], NF)
     diff = out[HOLD_NO_PORT] - out[ROLE_CODES["hold"]]
     port = OFFSETS_DEG < -2.0

@@ -149,7 +149,7 @@ class Planner:
         self.grid = distance_grid(chart) if chart is not None else _NO_GRID
         z = np.zeros(1)
         evaluate(np.zeros(10), 0.0, 0.0, z, z, z, z, z, np.zeros(1, dtype=np.int64), OFFSETS_DEG[:1],
-                 SPEED_FACTORS[:1], 0.0, -1.0, *_NO_GRID, self._w)  # load the compiled code now
+                 SPEED_FACTORS[:1], 0.0, -1.0, *_NO_GRID, self._w, True)  # load the compiled code now
         self.ships = None  # this cycle's ship and contact frames (set by the engine before the rules run)
         self.contacts = None
         self._index = (None, {})
@@ -204,14 +204,15 @@ class Planner:
         offsets = _with_current(OFFSETS_DEG, current)
         cost, near, who, shore = evaluate(ownv, float(nominal_course), float(nominal_speed), cx, cy, cvx, cvy,
                                           clen, crole, offsets, SPEED_FACTORS, float(last_offset),
-                                          float(last_factor), grid, x0, y0, cell, self._w)
+                                          float(last_factor), grid, x0, y0, cell, self._w, True)
         k = int(np.argmin(cost))
         nf = SPEED_FACTORS.shape[0]
         off, fac = float(offsets[k // nf]), float(SPEED_FACTORS[k % nf])
         keep = int(np.flatnonzero(offsets == 0.0)[0]) * nf
-        other = [j for j in range(len(cost)) if (offsets[j // nf] < 0) != (off < 0) and offsets[j // nf] != 0]
-        if other:
-            j = min(other, key=lambda j: cost[j])
+        cand = np.repeat(offsets, nf)
+        other = ((cand < 0.0) != (off < 0.0)) & (cand != 0.0)  # the best turning the other way, for the why
+        if other.any():
+            j = int(np.argmin(np.where(other, cost, np.inf)))
             other_text = (f"{_side(float(offsets[j // nf]))} at {_speed_text(float(SPEED_FACTORS[j % nf]))} "
                           f"(passes {near[j]:,.0f} yd, cost {cost[j]:.2f})")
         else:

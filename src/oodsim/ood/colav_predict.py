@@ -179,6 +179,31 @@ def _offset_cost(off, k_off, port_f):
     return k_off * (off / 90.0) ** 2 * (port_f if off < 0.0 else 1.0)
 
 
+@jit(error_model="numpy", inline="always")
+def _role_terms(c, role, off, fac, moved, under_way, ahead_of_her, w):
+    """c plus the COLREG terms of a contact's role: a stand-on vessel that must hold leaving her
+    course and speed (and, 7, turning to port for a crossing vessel on her port side); a port
+    alteration the role forbids; crossing ahead of a vessel she gives way to (`ahead_of_her`, from the
+    prediction: False gives the terms known before it, a lower bound); an alteration not readily
+    apparent (Rule 8 b)."""
+    k_colreg, k_ahead, alter_min, k_hold = w[4], w[5], w[12], w[14]
+    if role >= 6:  # hold (7: and no port turn for a crossing vessel on her port side)
+        c += k_hold * moved  # keep course and speed; a speed lost for another encounter may come back
+        if role == 7 and off < -2.0:
+            c += k_colreg
+        return c
+    if (role == 1 or role == 2 or role == 4) and off < -2.0:
+        c += k_colreg
+    if role == 1 and ahead_of_her:
+        c += k_ahead  # Rule 15
+    if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0 and under_way:
+        # not readily apparent (Rule 8 b): the nominal course and speed, short of alter, for a ship
+        # under way (getting under way from a stop is itself apparent); coming back to them from
+        # a slower speed pays it too, so slowing and resuming cannot alternate
+        c += k_colreg
+    return c
+
+
 @jit(error_model="numpy")
 def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, under_way, near_only, w):
     """Per contact, proximity plus the COLREG terms of her role for a candidate (offset `off` from the
@@ -186,7 +211,7 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, under_way
     at most 1, plus the speed factor it gives up; `under_way`: she makes way now (a quarter of the
     nominal speed or more); `near_only`: only contacts the path comes near have a say): (worst, sum of
     proximity, nearest approach, its contact index or -1)."""
-    d_safe, k_colreg, k_ahead, alter_min, k_hold = w[2], w[4], w[5], w[12], w[14]
+    d_safe = w[2]
     worst = 0.0
     total = 0.0
     nearest = 1.0e12
@@ -194,22 +219,9 @@ def _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved, under_way
     for i in range(risk.shape[0]):
         c = risk[i]
         role = crole[i]
-        if near_only and c <= 0.0:
-            pass  # her path never comes near: the role has nothing to say
-        elif role >= 6:  # hold (7: and no port turn for a crossing vessel on her port side)
-            c += k_hold * moved  # keep course and speed; a speed lost for another encounter may come back
-            if role == 7 and off < -2.0:
-                c += k_colreg
-        else:
-            if (role == 1 or role == 2 or role == 4) and off < -2.0:
-                c += k_colreg
-            if role == 1 and (crossed[i] or (ahead[i] and dmin[i] < 2.0 * d_safe)):
-                c += k_ahead  # crossing ahead of a vessel she gives way to (Rule 15)
-            if role >= 1 and abs(off) < alter_min - 1e-9 and fac == 1.0 and under_way:
-                # not readily apparent (Rule 8 b): the nominal course and speed, short of alter, for a ship
-                # under way (getting under way from a stop is itself apparent); coming back to them from
-                # a slower speed pays it too, so slowing and resuming cannot alternate
-                c += k_colreg
+        if not (near_only and c <= 0.0):  # (near_only: a path that never comes near leaves the role silent)
+            c = _role_terms(c, role, off, fac, moved, under_way,
+                            crossed[i] or (ahead[i] and dmin[i] < 2.0 * d_safe), w)
         worst = max(worst, c)
         total += risk[i]
         if dmin[i] < nearest:
@@ -250,22 +262,27 @@ def _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, 
                                      k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead,
                                      crossed, side)
     best = 1.0e300
+    oc = np.empty(offsets.shape[0])
     for a in range(offsets.shape[0]):
+        oc[a] = _offset_cost(offsets[a], k_off, port_f)
+    for a in np.argsort(oc, kind="mergesort"):  # the cheapest first; an offset costing more than the best is out
         off = offsets[a]
+        if oc[a] > best:
+            break
         g, _, _, _, _, _, _ = _predict(x, y, psi, u, r, (nominal_course + off) % 360.0, nominal_speed,
                                        wait_steps * dt, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
                                        k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin,
                                        ahead, crossed, side)
         worst, total, _, _ = _contact_costs(risk, dmin, ahead, crossed, crole, off, 1.0,
                                             min(1.0, abs(off) / w[12]), False, True, w)
-        c = worst + 0.1 * total + g + _offset_cost(off, k_off, port_f)
+        c = worst + 0.1 * total + g + oc[a]
         best = min(best, c)
     return best
 
 
 @jit(error_model="numpy")
 def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, factors,
-             last_offset, last_factor, grid, x0, y0, cell, w):
+             last_offset, last_factor, grid, x0, y0, cell, w, prune):
     """Cost of every candidate (offset x factor), the nearest predicted approach to any contact and
     to land for each: (cost, near_yd, near_who, shore_yd), each (K,).
 
@@ -273,9 +290,10 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     constant (s), length (yd), shore horizon D_g (yd), s_safe (yd) and, when given, the offset and
     speed factor of the course and speed she is ordered now (for the Rule 8 b and hold terms) and the
     stop budget left (s).  Contacts: positions (yd), velocities (yd/s), lengths (yd) and role codes
-    (ROLE_CODES).  A stop puts the passing off, it
-    does not remove it: each stop candidate also pays the cheapest way to get under way again at the
-    horizon (`_under_way_cost`)."""
+    (ROLE_CODES).  A stop puts the passing off, it does not remove it: each stop candidate also pays
+    the cheapest way to get under way again at the horizon (`_under_way_cost`).  `prune`: predict only
+    the candidates that can still be the best on their side (port, the nominal course, starboard);
+    the others get their lower bound as cost (above that side's best) and nan distances."""
     horizon, dt, d_safe, t_w = w[0], w[1], w[2], w[3]
     k_chart, k_ground = w[6], w[7]
     k_off, port_f, k_speed, k_change, alter_min, k_small = w[8], w[9], w[10], w[11], w[12], w[13]
@@ -287,7 +305,6 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
                                                               own[5], own[6], own[7], own[8], own[9])
     steps = int(horizon / dt)
-    stops = np.any(factors == 0.0)
     # two horizons: the candidate's and what follows it (a stop's way under way, or the resume)
     keep = _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, 2 * steps, dt, 2.0 * d_safe + 1.0)
     cx, cy, cvx, cvy, clen, crole = cx[keep], cy[keep], cvx[keep], cvy[keep], clen[keep], crole[keep]
@@ -303,38 +320,68 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     crossed = np.empty(n, dtype=np.bool_)
     side = np.empty(n)
     under_way = cur_fac >= 0.25  # she makes way now: the Rule 8 b term applies (getting under way is apparent)
-    later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets, grid, x0,
-                            y0, cell, w) if stops else 0.0
-    k = 0
+    # what each candidate costs before any prediction (f, g and the role terms): a lower bound of its cost
+    lb = np.empty(nk)
+    moved = np.empty(nk)
+    f_k = np.empty(nk)
+    ch_k = np.empty(nk)
+    group = np.empty(nk, dtype=np.int64)  # 0 port, 1 the nominal course, 2 starboard
     for a in range(offsets.shape[0]):
         off = offsets[a]
-        course = (nominal_course + off) % 360.0
+        step = abs((off - cur_off + 540.0) % 360.0 - 180.0)  # course change from the present order
         for b in range(factors.shape[0]):
+            k = a * factors.shape[0] + b
             fac = factors[b]
-            g, s_min, xe, ye, _, _, _ = _predict(px0, py0, psi0, u0, r0, course, nominal_speed * fac, 0.0, steps,
-                                               dt, td, tau_u, length, d_g, s_safe, t_w, d_safe, k_chart,
-                                               k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk,
-                                               dmin, ahead, crossed, side)
-            step = abs((off - cur_off + 540.0) % 360.0 - 180.0)  # course change from the present order
-            dfac = abs(fac - cur_fac)
-            moved = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
-            worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac,
-                                                              moved, under_way, False, w)
+            moved[k] = min(1.0, step / alter_min) + max(0.0, cur_fac - fac)
             f = _offset_cost(off, k_off, port_f) + k_speed * (1.0 - fac)
-            if avoiding and dfac < 0.05 and 1.0 < step < alter_min - 1e-9:
+            if avoiding and abs(fac - cur_fac) < 0.05 and 1.0 < step < alter_min - 1e-9:
                 f += k_small  # each alteration readily apparent: hold it, or change by alter or more
             ch = 0.0
             if last_factor >= 0.0:  # speed given up costs the whole change, speed taken back a quarter
                 ch = k_change * (abs(off - last_offset) / 90.0 + max(0.0, last_factor - fac)
                                  + 0.25 * max(0.0, fac - last_factor))
-            if fac == 0.0:
-                after = later  # a stop: getting under way after the wait (L)
-            else:
-                after = _resume_cost(xe, ye, steps * dt, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen,
-                                     length, horizon, d_safe, t_w)
-            cost[k] = worst + 0.1 * total + g + f + ch + after
-            near[k] = nearest
-            who[k] = keep[nearest_i] if nearest_i >= 0 else -1
-            shore[k] = s_min
-            k += 1
+            terms = 0.0
+            for i in range(n):
+                terms = max(terms, _role_terms(0.0, crole[i], off, fac, moved[k], under_way, False, w))
+            f_k[k], ch_k[k] = f, ch
+            lb[k] = terms + f + ch  # the cost's sum in its order, each part no more than the cost's
+            group[k] = 0 if off < 0.0 else (1 if off == 0.0 else 2)
+    # the nominal course and speed first (the why quotes its cost), then the cheapest bounds first;
+    # with `prune`, a candidate whose bound exceeds the best of its side so far is not predicted: the
+    # least cost, and the least on each side, are what predicting every candidate gives
+    order = np.argsort(lb, kind="mergesort")
+    first = -1
+    for a in range(offsets.shape[0]):
+        if offsets[a] == 0.0 and first < 0:
+            first = a * factors.shape[0]
+    best = np.full(3, np.inf)
+    later = -1.0  # a stop's way under way (L), when a stop is first predicted
+    for m in range(nk + 1):
+        k = first if m == 0 else order[m - 1]
+        if k < 0 or (m > 0 and k == first):
+            continue
+        off = offsets[k // factors.shape[0]]
+        fac = factors[k % factors.shape[0]]
+        if prune and lb[k] > best[group[k]]:
+            cost[k], near[k], who[k], shore[k] = lb[k], np.nan, -1, np.nan
+            continue
+        g, s_min, xe, ye, _, _, _ = _predict(px0, py0, psi0, u0, r0, (nominal_course + off) % 360.0,
+                                           nominal_speed * fac, 0.0, steps, dt, td, tau_u, length, d_g, s_safe,
+                                           t_w, d_safe, k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0,
+                                           cell, risk, dmin, ahead, crossed, side)
+        worst, total, nearest, nearest_i = _contact_costs(risk, dmin, ahead, crossed, crole, off, fac, moved[k],
+                                                          under_way, False, w)
+        if fac == 0.0:
+            if later < 0.0:
+                later = _under_way_cost(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, offsets,
+                                        grid, x0, y0, cell, w)
+            after = later  # a stop: getting under way after the wait (L)
+        else:
+            after = _resume_cost(xe, ye, steps * dt, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen,
+                                 length, horizon, d_safe, t_w)
+        cost[k] = worst + 0.1 * total + g + f_k[k] + ch_k[k] + after
+        best[group[k]] = min(best[group[k]], cost[k])
+        near[k] = nearest
+        who[k] = keep[nearest_i] if nearest_i >= 0 else -1
+        shore[k] = s_min
     return cost, near, who, shore
