@@ -44,6 +44,7 @@ import os
 from dataclasses import dataclass
 from functools import lru_cache
 
+import clips
 import numpy as np
 
 from ..errors import UserError
@@ -322,15 +323,23 @@ class ColavClock:
     def __init__(self, replan_s: float):
         self.replan_s = float(replan_s)
         self.tick = None  # as last written
+        self._fact = None  # the fact (CLIPS modifies a fact in place: the wrapper stays good)
+
+    def forget(self) -> None:
+        """The environment was reset: the fact is gone."""
+        self.tick = self._fact = None
 
     def advance(self, env, t: float) -> None:
         tick = int(t // self.replan_s)
         if tick == self.tick:
             return
-        tpl = env.find_template("colav-clock")
-        for fact in tpl.facts():
-            fact.modify_slots(tick=tick)
-            break
-        else:
-            tpl.assert_fact(tick=tick)
+        try:
+            self._fact.modify_slots(tick=tick)
+        except (AttributeError, clips.CLIPSError):  # none yet, or retracted (by a console, say)
+            tpl = env.find_template("colav-clock")
+            self._fact = next(iter(tpl.facts()), None)
+            if self._fact is None:
+                self._fact = tpl.assert_fact(tick=tick)
+            else:
+                self._fact.modify_slots(tick=tick)
         self.tick = tick

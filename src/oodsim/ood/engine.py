@@ -199,7 +199,7 @@ class OODEngine(WorkbenchSupport):
     def reset(self):
         """Back to the loaded rules with no facts and no memory."""
         self._touched = True
-        self._clock.tick = None
+        self._clock.forget()
         self.env.reset()
         self.sync.forget()
 
