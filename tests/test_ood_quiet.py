@@ -111,3 +111,35 @@ def test_quiet_contacts_change_no_decision():
         logs.append(([(t, o.ship, round(o.heading, 6), round(o.speed, 6), o.rules) for t, o in log], sep,
                      eng.rule_firings))
     assert logs[0][0] and logs[0] == logs[1]  # the same orders at the same times, the same firings
+
+
+class _NoPairs:
+    def codes(self, space):
+        return np.zeros(0, dtype=np.int64)
+
+
+def test_contacts_of_ships_with_shore_facts_stay_live_and_the_check_follows_the_shore_facts():
+    # two ships far apart, each a contact of the other (no risk): while both have shore facts every row
+    # is live (the shore rules scan them), checked again only when the shore facts' set changes; once
+    # B's shore fact is gone her contact of A is quiet
+    from oodsim.ood.facts import ALL_ROWS, CONTACT, SHIP, Frame
+    from oodsim.ood.quiet import QuietContacts
+    nc, ns = len(CONTACT.num_slots), len(SHIP.num_slots)
+    far = np.zeros((2, nc))
+    far[:, CONTACT.num_slots.index("range")] = 30000.0
+    far[:, CONTACT.num_slots.index("cpa")] = 30000.0
+    far[:, CONTACT.num_slots.index("tcpa")] = -100.0
+    con = Frame(("c", 2), lambda: [("A", "B"), ("B", "A")], far, [(), ()], own=np.array([0, 1]),
+                codes=lambda: np.array([1, 2]), space="AB")
+    ship_num = np.zeros((2, ns))
+    ship_num[:, SHIP.num_slots.index("goal-range")] = 1.0e9
+    sh = Frame(("s", 2), lambda: [("A",), ("B",)], np.zeros((2, 1)), [(), ()], own=np.array([0, 1]))
+    ships_f = Frame(("ships",), lambda: [("A",), ("B",)], ship_num, [(), ()])
+    q = QuietContacts(_NoPairs(), {"act-range": 12000.0, "cpa-risk": 2000.0, "tcpa-act": 900.0,
+                                   "goal-slow-range": 2000.0}, np.zeros((2, nc)), 0.0)
+    assert q.mark(con, far, ships_f, sh, None) is ALL_ROWS
+    assert q.mark(con, far, ships_f, sh, None) is ALL_ROWS  # the same shore facts: not worked out again
+    only_a = Frame(("s", 1), lambda: [("A",)], np.zeros((1, 1)), [()], own=np.array([0]))
+    live = q.mark(con, far, ships_f, only_a, None)
+    assert live is not ALL_ROWS and live.tolist() == [True, False]
+    assert q.mark(con, far, ships_f, sh, None) is ALL_ROWS

@@ -158,6 +158,7 @@ class QuietContacts:
         self.tol = tol
         self.live = np.ones(0, dtype=np.bool_)
         self.quiet_rows = 0  # this cycle's (a measure)
+        self._covered = None  # (the shore's and contacts' sigs) when shore facts made every row live
 
     def mark(self, contacts: Frame, last: np.ndarray, ships: Frame, shore: Frame | None,
              zones: Frame | None) -> np.ndarray:
@@ -166,6 +167,10 @@ class QuietContacts:
         if contacts.codes is None or contacts.own is None or contacts.space is None:
             self.quiet_rows = 0
             return ALL_ROWS
+        covered = self._covered
+        if covered is not None and shore is not None and shore.sig is covered[0] and contacts.sig is covered[1]:
+            self.quiet_rows = 0
+            return ALL_ROWS  # the same ships have shore facts as when every contact's own ship had some
         n = len(contacts)
         if self.live.shape[0] != n:
             self.live = np.ones(n, dtype=np.bool_)
@@ -175,7 +180,13 @@ class QuietContacts:
                 own_all[f.own] = True
         if own_all[contacts.own].all():  # e.g. the lake: every ship has shore facts
             self.quiet_rows = 0
+            if shore is not None and len(shore):
+                has_shore = np.zeros(own_all.shape[0], dtype=np.bool_)
+                has_shore[shore.own] = True
+                if has_shore[contacts.own].all():
+                    self._covered = (shore.sig, contacts.sig)
             return ALL_ROWS
+        self._covered = None
         pairs = self.reader.codes(contacts.space)
         _mark_live(contacts.codes(), contacts.own, contacts.num, last, own_all, pairs, self.act_range,
                    self.cpa_risk, self.tcpa_act, self.tol, MARGIN, self.live)
