@@ -315,6 +315,17 @@ def plan_host_function(planner: Planner):
     return colav_plan
 
 
+def head_reach_host_function(planner: Planner):
+    """The CLIPS host function head-reach: (head-reach class speed) is the yards a ship of that class
+    runs on from `speed` kt when she takes all way off (speed x her class's head-reach time, as the
+    planner predicts her speed)."""
+
+    def head_reach(cls, speed):
+        return max(0.0, float(speed)) * KNOT_IN_YDS * planner._speed_time(str(cls))
+
+    return head_reach
+
+
 class ColavClock:
     """The colav-clock fact: tick = t // replan seconds; each new tick makes every avoidance plan again."""
 

@@ -17,7 +17,7 @@ from ..errors import UserError
 from . import native
 from .clipsapi import ffi as _ffi, lib as _lib
 from .clipsapi import release as _release  # noqa: F401 - viewer/inspection.py imports it from here
-from .colav import ColavClock, Planner, plan_host_function
+from .colav import ColavClock, Planner, head_reach_host_function, plan_host_function
 from .facts import Frame, check_layouts, to_frames
 from .loading import (AIR_RULE_FILES, AVOIDANCE, RULES_DIR, TEMPLATE_FILE, WORLD_RULE_FILES, Capture,
                       RuleLoader, RuleProblem, world_rule_files)
@@ -60,6 +60,7 @@ class OODEngine(WorkbenchSupport):
         self.rule_files, self.loaded_files = self._loader.rule_files, self._loader.loaded_files
         self.planner = Planner(self.params, chart)  # colav-plan, the avoidance core (ood/colav.py)
         self.env.define_function(plan_host_function(self.planner), name="colav-plan")
+        self.env.define_function(head_reach_host_function(self.planner), name="head-reach")
         self._clock = ColavClock(self.params["colav_replan"])
         self._builtin_rules = self._loader.load_world(
             world, avoidance, air, builtin, extra_rule_files, {clips_global(n): v for n, v in self.params.items()})

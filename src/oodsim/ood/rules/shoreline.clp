@@ -50,10 +50,11 @@
       (not (any-factp ((?f shore-turn))
                       (and (eq ?f:own ?o) (< (abs (angle-diff ?f:heading ?ordered)) 1.0))))))
 
-(deffunction remember-shore-turn "Note the heading a shore rule asked ?o to steer (one fact per ship)."
-  (?o ?heading)
+(deffunction remember-shore-turn "Note the heading a shore rule asked ?o to steer (one fact per ship)
+  and the speed ?from a shore stop took her from (-1: not stopped by the shore)."
+  (?o ?heading ?from)
   (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f))
-  (assert (shore-turn (own ?o) (heading ?heading))))
+  (assert (shore-turn (own ?o) (heading ?heading) (stopped-from ?from))))
 
 (deffunction shore-open-turn "Signed open-side turn (deg) for ?o at ?s kt swinging at ?rate deg/s:
   a ship swinging to the side she is ordered to turn to, whose swing fits (swing-fits), turns on to
@@ -135,8 +136,8 @@
            (shore (own ?o) (ahead-range ?a) (fwd-range ?f) (fwd-rel-bearing ?fr-rel)
                   (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90))
-           (ship (id ?o) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v) (tactical-diameter ?td)
-                 (turn-rate ?rate)))
+           (ship (id ?o) (class ?c) (heading ?h) (ordered-heading ?oh) (ordered-speed ?os) (speed ?v)
+                 (length ?len) (tactical-diameter ?td) (turn-rate ?rate)))
   =>
   (bind ?ot (shore-open-turn ?o ?h ?oh ?v ?rate ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 (* ?*shore-clear-factor* ?lim) ?td
                              (shore-away-side ?f ?fr-rel ?lim)))
@@ -145,8 +146,9 @@
   ;; the shore ahead inside her advance: the whole 90 degrees at once (the rudder held over, not
   ;; eased at each 30-degree step), and stop if that turn's circle does not fit
   (if (< ?a (* ?*shore-stop-factor* ?td)) then (bind ?tu (* (sign ?tu) 90.0)) (bind ?tu0 (* (sign ?tu0) 90.0)))
-  (bind ?stop (if (swing-fits (sign ?tu) ?rate ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90) then -1.0
-               else (shore-stop-speed ?tu ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
+  (bind ?stop (if (and (not (swing-fits (sign ?tu) ?rate ?v ?p90 ?p60 ?p30 ?s30 ?s60 ?s90))
+                        (shore-stop-needed (sign ?tu) ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?c ?v ?len))
+               then 0.0 else -1.0))
   (bind ?sp ?stop)
   (bind ?target (norm360 (+ ?h ?tu)))
   (assert (intent (own ?o) (level (shore-level ?rg ?lim ?*shore-open* 10))
@@ -156,14 +158,38 @@
                   (rules ?fr shore-near-steer-open-side)
                   (why-fn why-shore-open) (why-args ?rg ?how ?lim ?tu ?target ?stop ?sp ?a ?o ?h ?v ?tu0))))
 
+(defrule shore-stop-release
+  "Stopped by a shore rule: get under way again at the speed she was stopped from once, at that
+   speed, no stop is needed (shore-stop-needed neither side) -- a stop is held only while it is
+   needed, with or without the shore near (stopped, she swings her bow to open water)."
+  (declare (salience ?*shore-open*))
+  (logical (shore-turn (own ?o) (stopped-from ?rs&:(> ?rs 0.0)))
+           (ship (id ?o) (class ?c) (ordered-speed ?os&:(< ?os 0.05)) (length ?len) (tactical-diameter ?td))
+           (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
+                  (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90)))
+  (test (not (and (shore-stop-needed 1 ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?c ?rs ?len)
+                  (shore-stop-needed -1 ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?c ?rs ?len))))
+  =>
+  (assert (intent (own ?o) (level (- ?*shore-open* 1)) (heading -1.0) (speed ?rs)
+                  (rules shore-stop-release)
+                  (why (format nil "stopped for the shore; %s yd ahead%s: under way again at %s kt"
+                               (fmt-yd ?a) (if (< ?a (stop-distance ?c ?rs ?len)) then ", her turn fits" else "")
+                               (fmt-kt ?rs))))))
+
 (defrule shore-remember-turn
   "An order given by a shore rule: remember its heading (not logical: it outlives the shore facts),
-   so that a later shore turn does not reverse it while it is under way."
+   so that a later shore turn does not reverse it while it is under way, and, for a stop, the speed
+   she was stopped from (shore-stop-release); an order under way again forgets the stop."
   (declare (salience (- ?*select* 10)))
-  (order (ship ?o) (heading ?h&:(>= ?h 0.0)) (rules $? ?last))
-  (test (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side)))
+  (order (ship ?o) (heading ?h) (speed ?s) (rules $? ?last))
+  (test (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side shore-stop-release)))
+  (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   =>
-  (remember-shore-turn ?o ?h))
+  (bind ?from -1.0)
+  (do-for-fact ((?f shore-turn)) (eq ?f:own ?o) (bind ?from ?f:stopped-from))
+  (if (and (>= ?s 0.0) (< ?s 0.05) (> ?os 0.05)) then (bind ?from ?os))
+  (if (>= ?s 0.05) then (bind ?from -1.0))
+  (remember-shore-turn ?o (if (>= ?h 0.0) then ?h else ?oh) ?from))
 
 (defrule shore-forget-turn
   "An order with a heading from any other rule (COLREG, resume, zone, transit): forget the shore turn,
@@ -172,7 +198,7 @@
    zone rules': a stale shore-turn memory)."
   (declare (salience (- ?*select* 10)))
   (order (ship ?o) (heading ?h&:(>= ?h 0.0)) (rules $? ?last))
-  (test (not (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side))))
+  (test (not (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side shore-stop-release))))
   ?m <- (shore-turn (own ?o))
   =>
   (retract ?m))

@@ -55,8 +55,8 @@
   ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
   ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
   ?*shore-fit-factor* = 1.2   ; her turning path fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0
-  ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
-                              ; turning circle fits: stop (take way off, Rule 8 e)
+  ?*shore-stop-factor* = 0.75 ; x TD: her advance (about TD/2) + a margin: shore ahead nearer ->
+                              ; the whole 90 degrees at once, not eased
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
                               ; side of an open-side turn when both circles fit or neither (away)
   ?*shore-swing-min-rate* = 0.25 ; deg/s: a ship swinging at least this fast is in her turn (swing-fits)
@@ -196,7 +196,9 @@
 
 (deftemplate shore-turn "The heading a shore rule last asked a ship to steer (memory)."
   (slot own (type SYMBOL))
-  (slot heading (type FLOAT)))                ; deg true
+  (slot heading (type FLOAT))                 ; deg true
+  (slot stopped-from (type FLOAT) (default -1.0))) ; kt: a shore rule stopped her from this speed
+                                              ; (-1: she is not stopped by the shore)
 
 (deftemplate proposal "Where a zone rule would turn when the shore is near (logical)."
   (slot own (type SYMBOL))
@@ -407,13 +409,24 @@
   (bind ?r (norm180 ?fwd-rel))
   (if (and (< ?fwd ?lim) (> (abs ?r) ?*shore-away-min-rel*)) then (- 0 (sign ?r)) else 0))
 
-(deffunction shore-stop-speed "Speed (kt) of a shore turn ?tu: 0 (stop: take way off, Rule 8 e) when
-  the shore ahead ?ahead is nearer than shore-stop-factor * ?td (about her advance) and the turn's
-  circle does not fit (turn-fits), else -1 (keep the ordered speed)."
-  (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
-  (if (and (< ?ahead (* ?*shore-stop-factor* ?td))
-           (not (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
-   then 0.0 else -1.0))
+(deffunction stop-distance "Yards of water ahead a ship of class ?cls needs to take all way off from
+  ?v kt and lie her length ?len clear of the shore: her head reach (head-reach, her class's crash
+  stop) plus her length."
+  (?cls ?v ?len)
+  (+ (head-reach ?cls ?v) ?len))
+
+;; Beyond the seed (Rule 8 e): a stop is the last resort when no turn fits, and it must be ordered
+;; while she can still stop: her head reach, not her advance, says how far off (a carrier runs on
+;; 1,400 yd from 15 kt, an oiler 1,580 from 12; stopped at 0.75 TD they ran on ashore).  And a stop
+;; is held only while it is needed: once stopping is not needed at the speed she was stopped from,
+;; she gets under way again (shore-stop-release) -- docs/incidents.md, 'Shore and zone rules':
+;; stopped inside her head reach and never under way again.
+(deffunction shore-stop-needed "TRUE when a ship of class ?cls at ?v kt, ?len yd long, must take way
+  off for a shore turn to side ?side (+1 starboard, -1 port): the shore ahead ?ahead is inside her
+  stopping distance (stop-distance) and that turn's path does not fit (turn-fits)."
+  (?side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?cls ?v ?len)
+  (and (< ?ahead (stop-distance ?cls ?v ?len))
+       (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))))
 
 (deffunction ray-toward "Clear range (yd) toward a signed turn ?tu from the 30/60/90-degree rays on
   that side: the ray itself at 30/60/90, the shorter of the two rays either side in between."
