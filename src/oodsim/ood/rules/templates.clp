@@ -543,20 +543,25 @@
 
 ;; Heading and speed are chosen apart: an intent that leaves the speed alone (-1, a shore turn, say)
 ;; does not freeze it.  The speed is the highest intent's that sets one, if that one sets only a
-;; speed (a hold or a plan sets both: its speed is not put on another's course).
+;; speed (a hold or a plan sets both: its speed is not put on another's course) -- or if she lies
+;; stopped and it asks for way on: a turn needs way on, and a ship held on a shore turn's heading
+;; while a plan wanted her under way lay stopped beside the shore for the rest of the run
+;; (docs/incidents.md, 'Shore and zone rules': stopped inside her head reach and never under way
+;; again).  A stop the higher concern needs is its own speed, 0, and keeps her stopped.
 (defrule ood-select-speed
   "The highest intent of a ship that sets a speed (then the smallest rank) gives her speed when a
    higher intent leaves the speed alone, if it sets only a speed (a speed chosen with a course, a
-   plan's, goes with that course and is not put on another's) -- a ship stopped for an encounter
-   beside the shore gets under way again when the encounter ends, though the shore turn still holds
-   the helm."
+   plan's, goes with that course and is not put on another's) or she lies stopped and it asks for
+   way on -- a ship stopped for an encounter beside the shore gets under way again when the
+   encounter ends or its plan goes on, though the shore turn still holds the helm."
   (declare (salience (- ?*select* 1)))
-  (intent (own ?o) (level ?l) (rank ?k) (heading ?h&:(< ?h 0.0)) (speed ?s&:(>= ?s 0.0)) (rules $?r)
+  (intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s&:(>= ?s 0.0)) (rules $?r)
           (why ?w) (why-fn ?wf) (why-args $?wa))
   (not (intent (own ?o) (level ?l2&:(> ?l2 ?l)) (speed ?s2&:(>= ?s2 0.0))))
   (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k)) (speed ?s3&:(>= ?s3 0.0))))
   (exists (intent (own ?o) (level ?l4&:(> ?l4 ?l))))
   (ship (id ?o) (ordered-speed ?os&:(> (abs (- ?s ?os)) 0.005)))
+  (test (or (< ?h 0.0) (and (< ?os 0.05) (> ?s 0.0))))
   =>
   (if (neq ?wf nil) then (bind ?w (funcall ?wf (expand$ ?wa))))
   (if (not (any-factp ((?d order)) (eq ?d:ship ?o))) then
