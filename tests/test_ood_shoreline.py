@@ -582,3 +582,63 @@ def test_a_shore_turn_under_way_goes_on_30_not_90_when_the_whole_turn_sweeps_tow
     o = eng.decide(0.0, swinging(0.28, heading=273.9, ordered=293.0, speed=14.6, td=CV_TD),
                    shore=rays(**SEED30_RAYS))
     assert o == []  # her turn to 293 goes on; the old rules ordered 003.9
+
+
+# Shore stops (docs/incidents.md, 'Shore and zone rules': stopped inside her head reach and never
+# under way again).  Lake seed 11345: the carrier, ordered to stop at 0.75 TD (1,044 yd) ahead from
+# 13 kt with a head reach of 1,400 yd, slid ashore; lake seeds 11486, 11601, 11722 (lake-5): stopped
+# by the shore with her bow swung to open water, no rule got her under way again.
+def _carrier(heading=0.0, speed=15.0, ordered_speed=None):
+    return ships(["CV-63"], [0.0], [0.0], [heading], [speed], cls=["CV"], length=[364.0],
+                 ordered_speed=[speed if ordered_speed is None else ordered_speed], tactical_diameter=[1392.0])
+
+
+def test_a_shore_stop_is_ordered_at_her_stopping_distance_and_released_once_not_needed(eng):
+    reach = float(eng.eval("(head-reach CV 15.0)"))
+    assert reach == pytest.approx(169.0 * 15.0 * 0.5626, rel=1e-3)  # her class's crash stop
+    # the shore ahead beyond 0.75 TD (1,044 yd) but inside her head reach + length, no turn fits:
+    # take way off now, not at her advance
+    blocked = shore(ahead=1500.0, port=900.0, stbd=900.0)
+    o = eng.decide(0.0, _carrier(), shore=blocked)
+    assert o and o[0].speed == 0.0 and "stop" in o[0].why
+    # lying stopped, her bow still on the shore: the stop holds
+    assert all(x.speed <= 0.0 for x in eng.decide(10.0, _carrier(speed=0.2, ordered_speed=0.0), shore=blocked))
+    # her bow swung to open water (the shore far and abeam): under way again at the speed she was
+    # stopped from, whether or not the shore is still near
+    o = eng.decide(20.0, _carrier(heading=90.0, speed=0.2, ordered_speed=0.0), shore=shore(ahead=BIG, port=600.0))
+    assert [(x.speed, x.rules[-1]) for x in o] == [(15.0, "shore-stop-release")]
+    assert "under way again at 15.0 kt" in o[0].why
+    # under way again, the stop is forgotten: a later stop for another reason is not released by it
+    assert "(stopped-from -1.0)" in eng.facts("shore-turn")[0]
+
+
+RAISE_STOPPED = """
+(defrule test-shore-helm  (ship (id ?o))  =>
+  (assert (intent (own ?o) (level 440) (heading 45.0) (speed -1.0) (rules test-shore-helm) (why "shore"))))
+(defrule test-plan-goes  (ship (id ?o))  =>
+  (assert (intent (own ?o) (level 400) (heading 90.0) (speed 10.0) (rules test-plan-goes) (why "plan"))))
+"""
+
+
+def test_a_ship_lying_stopped_takes_way_on_from_a_plan_though_a_shore_turn_holds_the_helm(tmp_path):
+    # lake seed 11384: the carrier, stopped by her plan beside the shore, was held on a shore turn's
+    # heading (emergency level, speed left alone); the plan's speed to go on was set with its course
+    # and so never ordered, and she lay stopped for the rest of the run
+    p = tmp_path / "helm.clp"
+    p.write_text(RAISE_STOPPED)
+    o = OODEngine("lake", extra_rule_files=[p]).decide(0.0, _carrier(speed=0.0))
+    assert [(x.heading, x.speed) for x in o] == [(45.0, 10.0)]  # the shore's heading, the plan's way on
+    # under way, a plan's speed stays with its course
+    o = OODEngine("lake", extra_rule_files=[p]).decide(0.0, _carrier(speed=15.0))
+    assert [(x.heading, x.speed) for x in o] == [(45.0, 15.0)]  # (the speed she is ordered)
+
+
+def test_the_carrier_stopped_by_the_north_shore_gets_under_way_and_does_not_ground(oodsim_cmd, tmp_path):
+    # lake seed 11345 (scenario lake-cv-shore-stop-north): on d8f900b aground at t = 567 s of the
+    # scenario and stopped to its end
+    from oodsim.evaluate.runner import LONG_STOP_S, STOP_KT
+    from oodsim.evaluate.tracks import long_stops, read_tracks
+    out = tmp_path / "run"
+    _carrier_clear_run(oodsim_cmd, out, "lake-cv-shore-stop-north")
+    tr = read_tracks(out)
+    assert not long_stops(tr, tr.surface_ids(), STOP_KT, LONG_STOP_S)
