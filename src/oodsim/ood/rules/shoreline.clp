@@ -160,15 +160,19 @@
 
 (defrule shore-stop-release
   "Stopped by a shore rule: get under way again at the speed she was stopped from once, at that
-   speed, no stop is needed (shore-stop-needed neither side) -- a stop is held only while it is
-   needed, with or without the shore near (stopped, she swings her bow to open water)."
+   speed, no stop is needed -- the shore ahead beyond her stopping distance (stop-distance), or
+   beyond her advance (shore-stop-factor * TD: from rest she runs on that far before she turns)
+   with a turn that fits either side -- a stop is held only while it is needed, with or without
+   the shore near (stopped, she swings her bow to open water)."
   (declare (salience ?*shore-open*))
   (logical (shore-turn (own ?o) (stopped-from ?rs&:(> ?rs 0.0)))
            (ship (id ?o) (class ?c) (ordered-speed ?os&:(< ?os 0.05)) (length ?len) (tactical-diameter ?td))
            (shore (own ?o) (ahead-range ?a) (clear-port-90 ?p90) (clear-port-60 ?p60)
                   (clear-port-30 ?p30) (clear-stbd-30 ?s30) (clear-stbd-60 ?s60) (clear-stbd-90 ?s90)))
-  (test (not (and (shore-stop-needed 1 ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?c ?rs ?len)
-                  (shore-stop-needed -1 ?a ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?c ?rs ?len))))
+  (test (or (>= ?a (stop-distance ?c ?rs ?len))
+            (and (>= ?a (* ?*shore-stop-factor* ?td))
+                 (or (turn-fits 1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
+                     (turn-fits -1 ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))))
   =>
   (assert (intent (own ?o) (level (- ?*shore-open* 1)) (heading -1.0) (speed ?rs)
                   (rules shore-stop-release)
