@@ -38,7 +38,7 @@ DEFAULT_PARAMS: dict[str, float] = {
     "shore_clear_factor": 1.5,  # a side is open when its ray is clear beyond this * gnct
     "shore_min_turn": 10.0,  # deg: smaller zone turns are not used
     "shore_fit_factor": 1.2,  # a turn fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0 (her path)
-    "shore_stop_factor": 0.75,  # x TD: shore ahead nearer and no turn fits -> stop (Rule 8 e)
+    "shore_stop_factor": 0.75,  # x TD, her advance: shore ahead nearer -> the whole 90 at once (stop: head reach)
     "shore_swing_min_rate": 0.25,  # deg/s: a ship swinging this fast is judged on her circle (swing-fits)
     "shore_turn_ending": 15.0,  # deg: a shore turn with less to go may be reversed to the side that fits
     "shore_away_min_rel": 5.0,  # deg: a near shore point further off the bow picks the open side (away)
