@@ -416,11 +416,10 @@
   (+ (head-reach ?cls ?v) ?len))
 
 ;; Beyond the seed (Rule 8 e): a stop is the last resort when no turn fits, and it must be ordered
-;; while she can still stop: her head reach, not her advance, says how far off (a carrier runs on
-;; 1,400 yd from 15 kt, an oiler 1,580 from 12; stopped at 0.75 TD they ran on ashore).  And a stop
-;; is held only while it is needed: once stopping is not needed at the speed she was stopped from,
-;; she gets under way again (shore-stop-release) -- docs/incidents.md, 'Shore and zone rules':
-;; stopped inside her head reach and never under way again.
+;; while she can still stop: her head reach, not her advance, says how far off.  And a stop is held
+;; only while it is needed: once stopping is not needed at the speed she was stopped from, she gets
+;; under way again (shore-stop-release) -- docs/incidents.md, 'Shore and zone rules': stopped
+;; inside her head reach and never under way again.
 (deffunction shore-stop-needed "TRUE when a ship of class ?cls at ?v kt, ?len yd long, must take way
   off for a shore turn to side ?side (+1 starboard, -1 port): the shore ahead ?ahead is inside her
   stopping distance (stop-distance) and that turn's path does not fit (turn-fits)."
@@ -544,10 +543,9 @@
 ;; Heading and speed are chosen apart: an intent that leaves the speed alone (-1, a shore turn, say)
 ;; does not freeze it.  The speed is the highest intent's that sets one, if that one sets only a
 ;; speed (a hold or a plan sets both: its speed is not put on another's course) -- or if she lies
-;; stopped and it asks for way on: a turn needs way on, and a ship held on a shore turn's heading
-;; while a plan wanted her under way lay stopped beside the shore for the rest of the run
-;; (docs/incidents.md, 'Shore and zone rules': stopped inside her head reach and never under way
-;; again).  A stop the higher concern needs is its own speed, 0, and keeps her stopped.
+;; stopped and it asks for way on: a turn needs way on (docs/incidents.md, 'Shore and zone rules':
+;; stopped inside her head reach and never under way again).  A stop the higher concern needs is
+;; its own speed, 0, and keeps her stopped.
 (defrule ood-select-speed
   "The highest intent of a ship that sets a speed (then the smallest rank) gives her speed when a
    higher intent leaves the speed alone, if it sets only a speed (a speed chosen with a course, a
