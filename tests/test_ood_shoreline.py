@@ -321,7 +321,7 @@ def test_swing_fits_is_her_circle_from_where_she_is(eng):
 # remembered at t = 4,985 s, when she was finishing a COLREG resume to 272 (heading 278.5), the island's
 # NE face 1,207 yd on her port bow.  not-reversing took the resume for that shore turn and turned her
 # 90 degrees to port, onto the island.  Now any other rule's order forgets the shore turn
-# (shore-forget-turn), and the open side is the one whose turn fits: starboard.
+# (shore-turn-memory), and the open side is the one whose turn fits: starboard.
 CV95_RAYS = dict(p90=5432.0, p60=1270.0, p30=1330.0, s30=BIG, s60=BIG, s90=BIG, ahead=BIG, fwd=1207.0, fwd_rel=318.0)
 
 

@@ -180,29 +180,22 @@
                                (fmt-yd ?a) (if (< ?a (stop-distance ?c ?rs ?len)) then ", her turn fits" else "")
                                (fmt-kt ?rs))))))
 
-(defrule shore-remember-turn
-  "An order given by a shore rule: remember its heading (not logical: it outlives the shore facts),
-   so that a later shore turn does not reverse it while it is under way, and, for a stop, the speed
-   she was stopped from (shore-stop-release); an order under way again forgets the stop."
+(defrule shore-turn-memory
+  "Each order keeps the shore-turn memory true (not logical: it outlives the shore facts).  One given
+   by a shore rule: remember its heading, so that a later shore turn does not reverse it while it is
+   under way, and, for a stop, the speed she was stopped from (shore-stop-release; under way again,
+   the stop is forgotten).  One with a heading from any other rule (COLREG, resume, zone, transit):
+   forget the shore turn, it is no longer under way -- kept, it makes a later order to the same
+   heading look like a shore turn, which not-reversing then holds to its side, fitting or not
+   (docs/incidents.md, 'Shore and zone rules': a stale shore-turn memory)."
   (declare (salience (- ?*select* 10)))
   (order (ship ?o) (heading ?h) (speed ?s) (rules $? ?last))
-  (test (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side shore-stop-release)))
   (ship (id ?o) (ordered-heading ?oh) (ordered-speed ?os))
   =>
-  (bind ?from -1.0)
-  (do-for-fact ((?f shore-turn)) (eq ?f:own ?o) (bind ?from ?f:stopped-from))
-  (if (and (>= ?s 0.0) (< ?s 0.05) (> ?os 0.05)) then (bind ?from ?os))
-  (if (>= ?s 0.05) then (bind ?from -1.0))
-  (remember-shore-turn ?o (if (>= ?h 0.0) then ?h else ?oh) ?from))
-
-(defrule shore-forget-turn
-  "An order with a heading from any other rule (COLREG, resume, zone, transit): forget the shore turn,
-   it is no longer under way.  Kept, it makes a later order to the same heading look like a shore
-   turn, which not-reversing then holds to its side, fitting or not (docs/incidents.md, 'Shore and
-   zone rules': a stale shore-turn memory)."
-  (declare (salience (- ?*select* 10)))
-  (order (ship ?o) (heading ?h&:(>= ?h 0.0)) (rules $? ?last))
-  (test (not (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side shore-stop-release))))
-  ?m <- (shore-turn (own ?o))
-  =>
-  (retract ?m))
+  (if (member$ ?last (create$ shore-near-steer-proposal shore-near-steer-open-side shore-stop-release)) then
+    (bind ?from -1.0)
+    (do-for-fact ((?f shore-turn)) (eq ?f:own ?o) (bind ?from ?f:stopped-from))
+    (if (and (>= ?s 0.0) (< ?s 0.05) (> ?os 0.05)) then (bind ?from ?os))
+    (if (>= ?s 0.05) then (bind ?from -1.0))
+    (remember-shore-turn ?o (if (>= ?h 0.0) then ?h else ?oh) ?from)
+   else (if (>= ?h 0.0) then (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f)))))
