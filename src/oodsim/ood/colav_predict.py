@@ -29,19 +29,6 @@ def _grid_distance(grid, x0, y0, cell, x, y):
 
 
 @jit(error_model="numpy")
-def _free_ahead(grid, x0, y0, cell, x, y, sh, ch, reach, clear):
-    """Yards of water along the heading (sin sh, cos ch) from (x, y) before land comes within `clear`
-    (her half length), at most `reach` (sphere tracing on the distance grid)."""
-    d = 0.0
-    while d < reach:
-        s = _grid_distance(grid, x0, y0, cell, x + d * sh, y + d * ch)
-        if s < clear:
-            return d
-        d += max(s - clear, cell)
-    return reach
-
-
-@jit(error_model="numpy")
 def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g, s_safe, t_w, d_safe,
              k_chart, k_ground, cx, cy, cvx, cvy, clen, grid, x0, y0, cell, risk, dmin, ahead, crossed, side):
     """Predict own ship `steps` steps of dt from her state (x, y, psi, u, r) toward `course` at u_c kt,
@@ -110,15 +97,8 @@ def _predict(x, y, psi, u, r, course, u_c, t0, steps, dt, td, tau_u, length, d_g
                 s_min = s
             if s < 0.5 * length:
                 g += k_ground * wt
-            else:
-                if s < s_safe:
-                    g = max(g, k_chart * wt * (s_safe / s - 1.0))
-                # usable water, as the shore rules see it: she can still stop short of land on
-                # her heading (her stopping distance, head reach + length, as shore-stop-release)
-                reach = u * kt * tau_u + length
-                free = _free_ahead(grid, x0, y0, cell, x, y, sh, ch, reach, 0.5 * length)
-                if free < reach:
-                    g = max(g, k_chart * wt * (reach / max(free, cell) - 1.0))
+            elif s < s_safe:
+                g = max(g, k_chart * wt * (s_safe / s - 1.0))
         t = t0 + tau
         for i in range(cx.shape[0]):
             dx = x - (cx[i] + cvx[i] * t)
