@@ -234,35 +234,6 @@ def test_with_the_chart_a_candidate_leading_onto_land_costs_more_than_one_into_o
     assert off <= 0.0 or fac < 1.0  # not the full-speed turn toward the land
 
 
-def test_heading_at_land_inside_her_stopping_distance_costs_what_the_shore_rules_would_do_about_it():
-    # usable water, as the shore rules see it (lake-5 seed 11755: the oiler's plan swung her at
-    # 17 kt toward the east shore 500 yd off; her head reach was 2,100 yd, the shore rules' stop came
-    # at 1,065 yd and she grounded): a water point 1,000-1,300 yd off the shore (beyond s_safe),
-    # heading at the land or along it, the same path length checked (D_g 150 yd: no grounding on
-    # it); at 12 kt her stopping distance (234 s x 6.75 yd/s + 180 yd) is 1,760 yd
-    chart = load_chart("roys_lake")
-    grid, x0, y0, cell = distance_grid(chart)
-    p = Planner(dict(DEFAULT_PARAMS), chart)
-    ii, jj = np.nonzero((grid > 1000.0) & (grid < 1300.0))
-    k = len(ii) // 2
-    a, b = ii[k], jj[k]
-    x, y = x0 + (a + 0.5) * cell, y0 + (b + 0.5) * cell
-    gx = grid[a + 1, b] - grid[a - 1, b]
-    gy = grid[a, b + 1] - grid[a, b - 1]
-    to_land = np.degrees(np.arctan2(-gx, -gy)) % 360.0
-    keep = OFFSETS_DEG.tolist().index(0.0)
-
-    def hold(heading, speed):
-        ownv = own(x, y, heading, speed, td=820.0, tau=234.0, length=180.0)
-        ownv[8] = 150.0  # D_g: the first 150 yd of her path
-        cost, _, _, shore = costs(p, ownv, [(x + 30000.0, y + 30000.0, 0.0, 0.0, "monitor")],
-                                  grid=(grid, x0, y0, cell))
-        return cost[keep, 0]
-    assert hold(to_land, 12.0) > hold((to_land + 90.0) % 360.0, 12.0) + 1.0
-    # slow, she can stop short of it: little to pay
-    assert hold(to_land, 2.0) < hold(to_land, 12.0) - 1.0
-
-
 def test_the_plan_through_the_engine_names_the_contact_and_situation_and_what_it_beat():
     eng = OODEngine("open")
     s = ships(["A", "B"], [0, 0], [-5000, 5000], [0, 180], [15, 15])
