@@ -55,8 +55,8 @@
   ?*shore-clear-factor* = 1.5 ; a side is open when its ray is clear beyond this * gnct
   ?*shore-min-turn* = 10.0    ; deg: a zone proposal turning less than this is not used
   ?*shore-fit-factor* = 1.2   ; her turning path fits a side when its 30/60/90 rays clear this * TD * 1.1/1.15/1.0
-  ?*shore-stop-factor* = 0.75 ; shore ahead nearer than this * TD (her advance + a margin) and no
-                              ; turning circle fits: stop (take way off, Rule 8 e)
+  ?*shore-stop-factor* = 0.75 ; x TD: her advance (about TD/2) + a margin: shore ahead nearer ->
+                              ; the whole 90 degrees at once, not eased
   ?*shore-away-min-rel* = 5.0 ; deg: a near shore point further off the bow than this decides the
                               ; side of an open-side turn when both circles fit or neither (away)
   ?*shore-swing-min-rate* = 0.25 ; deg/s: a ship swinging at least this fast is in her turn (swing-fits)
@@ -196,7 +196,9 @@
 
 (deftemplate shore-turn "The heading a shore rule last asked a ship to steer (memory)."
   (slot own (type SYMBOL))
-  (slot heading (type FLOAT)))                ; deg true
+  (slot heading (type FLOAT))                 ; deg true
+  (slot stopped-from (type FLOAT) (default -1.0))) ; kt: a shore rule stopped her from this speed
+                                              ; (-1: she is not stopped by the shore)
 
 (deftemplate proposal "Where a zone rule would turn when the shore is near (logical)."
   (slot own (type SYMBOL))
@@ -407,13 +409,23 @@
   (bind ?r (norm180 ?fwd-rel))
   (if (and (< ?fwd ?lim) (> (abs ?r) ?*shore-away-min-rel*)) then (- 0 (sign ?r)) else 0))
 
-(deffunction shore-stop-speed "Speed (kt) of a shore turn ?tu: 0 (stop: take way off, Rule 8 e) when
-  the shore ahead ?ahead is nearer than shore-stop-factor * ?td (about her advance) and the turn's
-  circle does not fit (turn-fits), else -1 (keep the ordered speed)."
-  (?tu ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)
-  (if (and (< ?ahead (* ?*shore-stop-factor* ?td))
-           (not (turn-fits (sign ?tu) ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td)))
-   then 0.0 else -1.0))
+(deffunction stop-distance "Yards of water ahead a ship of class ?cls needs to take all way off from
+  ?v kt and lie her length ?len clear of the shore: her head reach (head-reach, her class's crash
+  stop) plus her length."
+  (?cls ?v ?len)
+  (+ (head-reach ?cls ?v) ?len))
+
+;; Beyond the seed (Rule 8 e): a stop is the last resort when no turn fits, and it must be ordered
+;; while she can still stop: her head reach, not her advance, says how far off.  And a stop is held
+;; only while it is needed: once stopping is not needed at the speed she was stopped from, she gets
+;; under way again (shore-stop-release) -- docs/incidents.md, 'Shore and zone rules': stopped
+;; inside her head reach and never under way again.
+(deffunction shore-stop-needed "TRUE when a ship of class ?cls at ?v kt, ?len yd long, must take way
+  off for a shore turn to side ?side (+1 starboard, -1 port): the shore ahead ?ahead is inside her
+  stopping distance (stop-distance) and that turn's path does not fit (turn-fits)."
+  (?side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?cls ?v ?len)
+  (and (< ?ahead (stop-distance ?cls ?v ?len))
+       (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))))
 
 (deffunction ray-toward "Clear range (yd) toward a signed turn ?tu from the 30/60/90-degree rays on
   that side: the ray itself at 30/60/90, the shorter of the two rays either side in between."
@@ -530,20 +542,24 @@
 
 ;; Heading and speed are chosen apart: an intent that leaves the speed alone (-1, a shore turn, say)
 ;; does not freeze it.  The speed is the highest intent's that sets one, if that one sets only a
-;; speed (a hold or a plan sets both: its speed is not put on another's course).
+;; speed (a hold or a plan sets both: its speed is not put on another's course) -- or if she lies
+;; stopped and it asks for way on: a turn needs way on (docs/incidents.md, 'Shore and zone rules':
+;; stopped inside her head reach and never under way again).  A stop the higher concern needs is
+;; its own speed, 0, and keeps her stopped.
 (defrule ood-select-speed
   "The highest intent of a ship that sets a speed (then the smallest rank) gives her speed when a
    higher intent leaves the speed alone, if it sets only a speed (a speed chosen with a course, a
-   plan's, goes with that course and is not put on another's) -- a ship stopped for an encounter
-   beside the shore gets under way again when the encounter ends, though the shore turn still holds
-   the helm."
+   plan's, goes with that course and is not put on another's) or she lies stopped and it asks for
+   way on -- a ship stopped for an encounter beside the shore gets under way again when the
+   encounter ends or its plan goes on, though the shore turn still holds the helm."
   (declare (salience (- ?*select* 1)))
-  (intent (own ?o) (level ?l) (rank ?k) (heading ?h&:(< ?h 0.0)) (speed ?s&:(>= ?s 0.0)) (rules $?r)
+  (intent (own ?o) (level ?l) (rank ?k) (heading ?h) (speed ?s&:(>= ?s 0.0)) (rules $?r)
           (why ?w) (why-fn ?wf) (why-args $?wa))
   (not (intent (own ?o) (level ?l2&:(> ?l2 ?l)) (speed ?s2&:(>= ?s2 0.0))))
   (not (intent (own ?o) (level ?l) (rank ?k2&:(< ?k2 ?k)) (speed ?s3&:(>= ?s3 0.0))))
   (exists (intent (own ?o) (level ?l4&:(> ?l4 ?l))))
   (ship (id ?o) (ordered-speed ?os&:(> (abs (- ?s ?os)) 0.005)))
+  (test (or (< ?h 0.0) (and (< ?os 0.05) (> ?s 0.0))))
   =>
   (if (neq ?wf nil) then (bind ?w (funcall ?wf (expand$ ?wa))))
   (if (not (any-factp ((?d order)) (eq ?d:ship ?o))) then
