@@ -238,6 +238,23 @@ def score_rule17(stand_on, give_way, orders, geo: PairGeometry, tr: Tracks, k_on
     return _score("pass", stand_on, what, ta)
 
 
+def _still_closing(g: PairGeometry, eps: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Risk episodes of one pair, an episode joined to the one before when the two ships have not
+    reached a closest approach in between (the range still falling when the risk comes back): an
+    encounter lasts until the ships are past (Rules 8 d, 16, 17: until finally past and clear), so a
+    CPA that drifted above cpa_risk for a while does not end it, nor start a new one with the roles
+    read afresh from a geometry the manoeuvres made."""
+    out: list[tuple[int, int]] = []
+    for s, e in eps:
+        if out:
+            s0, e0 = out[-1]
+            if int(np.argmin(g.range_yd[s0:s])) == s - 1 - s0:  # nearest at the new onset: still closing
+                out[-1] = (s0, e)
+                continue
+        out.append((s, e))
+    return out
+
+
 def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometry, int, int, int]]:
     """(pair geometry, onset, risk end, closest-approach index) for every encounter of a pair with an OOD ship."""
     p = {**DEFAULT_PARAMS, **(params or {})}
@@ -251,7 +268,7 @@ def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometr
             g = pair_geometry(tr, a, b)
             risk = ((g.range_yd < p["act_range"]) & (g.cpa_yd < p["cpa_risk"]) & (g.tcpa_s > 0)
                     & (g.tcpa_s < p["tcpa_act"]))
-            eps = episodes(risk, max_gap=int(round(MERGE_GAP_S / dt)))
+            eps = _still_closing(g, episodes(risk, max_gap=int(round(MERGE_GAP_S / dt))))
             for j, (s, e) in enumerate(eps):
                 limit = min(eps[j + 1][0] if j + 1 < len(eps) else len(tr.t),
                             e + int(round(p["tcpa_act"] / dt)) + 1, len(tr.t))
