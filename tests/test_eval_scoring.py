@@ -174,3 +174,15 @@ def test_rule17_an_early_action_while_she_gives_way_to_a_third_vessel_is_excused
     r17 = {(e["stand_on"], e["give_way"]): s for e in encs for s in e["scores"]["rule17"]}
     assert r17[("S", "G")]["outcome"] == "excused", r17
     assert "giving way to H" in r17[("S", "G")]["detail"]
+
+
+def test_risk_that_returns_before_the_closest_approach_continues_the_encounter():
+    # G gives way to S (60° to starboard at 30 s: CPA ~4,000 yd, no risk), comes back to her course
+    # at 250 s while the two still close: the risk returns (CPA ~1,800 yd) after a lapse of minutes.
+    # One encounter from the first onset (the roles and the give-way ship's first order are those
+    # of then), not a second one read afresh from the geometry her turns made.
+    rows = sail("G", 0, -6000, 0, [(30, 60), (250, 0)]) + sail("S", 6000, 0, 270)
+    ev = [order(30, "G", 60, 0, CROSS_WHY.format(60)), order(250, "G", 0, 60, CROSS_WHY.format(0))]
+    enc, sc = scores(rows, ev, "rule8")
+    assert enc["t_onset"] == 0.0 and (enc["give_way"], enc["stand_on"]) == ("G", "S")
+    assert sc["G"]["outcome"] == "pass" and sc["G"]["t"] == 30.0
