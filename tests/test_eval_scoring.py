@@ -186,3 +186,16 @@ def test_risk_that_returns_before_the_closest_approach_continues_the_encounter()
     enc, sc = scores(rows, ev, "rule8")
     assert enc["t_onset"] == 0.0 and (enc["give_way"], enc["stand_on"]) == ("G", "S")
     assert sc["G"]["outcome"] == "pass" and sc["G"]["t"] == 30.0
+
+
+def test_a_plan_order_belongs_to_every_encounter_its_why_lists():
+    # G meets S head-on; her plan weighs a third vessel H too and names H first ("crossing: H (hold);
+    # meeting: S (head-on) → plan: ...").  The plan's 60° starboard turn is her first alteration in
+    # the meeting (Rule 14 pass), not a later transit turn to port (imazu-13).
+    rows = sail("G", 0, -6000, 0, [(60, 60), (400, 320)]) + sail("S", 0, 6000, 180)
+    plan = order(60, "G", 60, 0, "crossing: H (hold); meeting: S (head-on) → plan: 60° to starboard, steer 060",
+                 ("colreg-crossing-port-stand-on", "colreg-meeting-detect", "colreg-plan"))
+    transit = order(400, "G", 320, 60, "transit: goal bears 320, 9,000 yd → steer 320", ("transit-goal-steer",))
+    enc, sc = scores(rows, [plan, transit], "rule14")
+    assert enc["situation"] == "head-on"
+    assert sc["G"]["outcome"] == "pass" and sc["G"]["t"] == 60.0, sc

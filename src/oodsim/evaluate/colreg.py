@@ -29,11 +29,26 @@ _SITUATION = re.compile(r"^\s*(meeting|crossing|overtaking|overtaken|close-quart
 _CLEAR = re.compile(r"^\s*clear of\s+(\S+?)\s*:")
 
 
+_PLANNED = re.compile(r"(?:^|;)\s*(?:meeting|crossing|overtaking|overtaken|close-quarters)\s*:\s*(\S+?)\s+\(")
+
+
 def named_vessel(order: dict) -> str | None:
     """The contact an order's `why` names ("crossing: B bearing ..." or "clear of B: ..."), else None."""
     why = order.get("why") or ""
     m = _SITUATION.match(why) or _CLEAR.match(why)
     return m.group(2 if m.re is _SITUATION else 1) if m else None
+
+
+def named_vessels(order: dict) -> set[str]:
+    """Every contact an order is about: the one its `why` names and, for a plan (colav-plan weighs
+    all of own ship's encounters at once: "crossing: B (hold); meeting: C (head-on) → plan: ..."),
+    every encounter it lists; empty for an order naming nobody."""
+    why = order.get("why") or ""
+    named = named_vessel(order)
+    out = {named} if named is not None else set()
+    if "→ plan:" in why:
+        out.update(_PLANNED.findall(why.split("→ plan:")[0]))
+    return out
 
 
 def course_change(order: dict) -> float:
@@ -102,11 +117,11 @@ def first_alteration(orders, other: str, t0: float, t1: float, course_only: bool
     """First order in [t0, t1] that alters course (or speed) and is not about a third vessel."""
     for o in orders:
         t = float(o["t"])
-        named = named_vessel(o)
-        lead = ATTRIBUTED_LEAD_S if named == other else UNATTRIBUTED_LEAD_S
+        named = named_vessels(o)
+        lead = ATTRIBUTED_LEAD_S if other in named else UNATTRIBUTED_LEAD_S
         if t < t0 - lead or t > t1:
             continue
-        if named is not None and named != other:
+        if named and other not in named:
             continue
         turned = abs(course_change(o)) >= MIN_TURN_DEG
         if turned or (not course_only and abs(speed_change(o)) >= MIN_SPEED_KT):
@@ -118,7 +133,7 @@ def first_avoiding(orders, other: str, t0: float, t1: float):
     """First COLREG avoiding order about `other` in the window."""
     for o in orders:
         t = float(o["t"])
-        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o) and named_vessel(o) in (other, None):
+        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o) and (other in named_vessels(o) or not named_vessels(o)):
             return o
     return None
 
