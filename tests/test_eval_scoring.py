@@ -199,3 +199,14 @@ def test_a_plan_order_belongs_to_every_encounter_its_why_lists():
     enc, sc = scores(rows, [plan, transit], "rule14")
     assert enc["situation"] == "head-on"
     assert sc["G"]["outcome"] == "pass" and sc["G"]["t"] == 60.0, sc
+
+
+@pytest.mark.parametrize("x0, outcome", [(-500.0, "excused"), (-1500.0, "fail")])
+def test_rule15_a_give_way_ship_already_on_the_stand_on_ships_course_line_may_cross_it(x0, outcome):
+    # G (a carrier, tactical diameter ~1,400 yd) is 4,000 yd ahead of S and crosses S's course line
+    # from her port side, S on G's starboard quarter.  500 yd off that line at the onset, no turn of
+    # hers keeps her off it (Rule 15: "if the circumstances of the case admit"); 1,500 yd off, one does.
+    rows = sail("G", x0, 0, 100, speed=10.0, cls="CV") + sail("S", 0, -4000, 0)
+    enc, sc = scores(rows, [], "rule15")
+    assert (enc["give_way"], enc["stand_on"]) == ("G", "S")
+    assert sc["G"]["outcome"] == outcome and "ahead of her" in sc["G"]["detail"], sc

@@ -12,7 +12,9 @@ import re
 
 import numpy as np
 
+from ..errors import UserError
 from ..ood.params import DEFAULT_PARAMS
+from ..shipclass import load_class
 from ..units import heading_vector, norm180
 from .tracks import PairGeometry, Tracks, classify, episodes, pair_geometry
 
@@ -190,19 +192,37 @@ def crossed_ahead(tr: Tracks, give_way: str, stand_on: str, t0: float, t1: float
     return out
 
 
+def _half_tactical_diameter(tr: Tracks, ship: str) -> float:
+    """Half her class's tactical diameter (yd; 0 for a class without a file): the transfer of a turn."""
+    try:
+        return 0.5 * float(load_class(str(tr.classes[ship])).tactical_diameter_yd)
+    except (UserError, KeyError):
+        return 0.0
+
+
 def score_rule15(give_way, stand_on, tr: Tracks, t0, t1, turn_limit: float = 10.0) -> dict:
-    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship.  A crossing
-    ahead of a stand-on ship that had herself turned `turn_limit` degrees or more since the onset is
-    excused: her new course line, not the give-way ship, put the crossing there."""
+    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship "if the
+    circumstances of the case admit".  Excused: a crossing ahead of a stand-on ship that had herself
+    turned `turn_limit` degrees or more since the onset (her new course line, not the give-way ship,
+    put the crossing there); and one by a give-way ship that was already ahead of her within half
+    her own tactical diameter of that course line at the onset (the transfer of any turn, to either
+    side, carries her across it: the circumstances did not admit keeping off it)."""
     crossings = crossed_ahead(tr, give_way, stand_on, t0, t1)
     ahead = [(t, a) for t, a in crossings if a > 0]
     if ahead:
         t, a = ahead[0]
         what = f"crossed {stand_on}'s course line {a:,.0f} yd ahead of her at t={t:.0f}s"
         h = tr.heading[stand_on]
-        turned = abs(float(norm180(h[tr.index_at(t)] - h[tr.index_at(t0)])))
+        k0 = tr.index_at(t0)
+        turned = abs(float(norm180(h[tr.index_at(t)] - h[k0])))
         if turned >= turn_limit:
             return _score("excused", give_way, f"{what}, after she had turned {turned:.0f}°", t)
+        e, n = heading_vector(h[k0])
+        dx, dy = tr.x[give_way][k0] - tr.x[stand_on][k0], tr.y[give_way][k0] - tr.y[stand_on][k0]
+        along, off_line = float(dx * e + dy * n), abs(float(dx * n - dy * e))
+        if along > 0.0 and off_line < _half_tactical_diameter(tr, give_way):
+            return _score("excused", give_way, f"{what}; at the onset she was {off_line:,.0f} yd off that line "
+                          f"{along:,.0f} yd ahead of her, inside half her tactical diameter", t)
         return _score("fail", give_way, what, t)
     if crossings:
         t, a = crossings[0]
