@@ -135,8 +135,10 @@ def first_avoiding(orders, other: str, t0: float, t1: float):
     """First COLREG avoiding order about `other` in the window."""
     for o in orders:
         t = float(o["t"])
-        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o) and (other in named_vessels(o) or not named_vessels(o)):
-            return o
+        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o):
+            named = named_vessels(o)
+            if other in named or not named:
+                return o
     return None
 
 
@@ -282,7 +284,7 @@ def _still_closing(g: PairGeometry, eps: list[tuple[int, int]]) -> list[tuple[in
     out: list[tuple[int, int]] = []
     for s, e in eps:
         if out:
-            s0, e0 = out[-1]
+            s0 = out[-1][0]
             if int(np.argmin(g.range_yd[s0:s])) == s - 1 - s0:  # nearest at the new onset: still closing
                 out[-1] = (s0, e)
                 continue
