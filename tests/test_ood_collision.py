@@ -11,6 +11,7 @@ from oodsim.ood import OODEngine
 from oodsim.evaluate.runner import LONG_STOP_S, STOP_KT
 from oodsim.evaluate.tracks import long_stops, read_tracks
 from oodsim.ood.params import DEFAULT_PARAMS
+from oodsim.units import KNOT_IN_YDS
 from test_ood_support import contacts, run, ships
 
 
@@ -471,3 +472,23 @@ def test_encounter_ends_short_of_the_cpa_only_when_the_other_holds_her_course(b_
         assert r["A"].why.startswith("clear of B: resume course 000")
     else:
         assert active and "A" not in r
+
+
+def test_stand_on_remembers_that_the_give_way_vessel_acted_when_her_cpa_dips_back_under_cpa_risk():
+    # B crosses from A's port side and gives way: 40° to starboard at 40 s (CPA 3,200 yd), then back
+    # to 18° off her first course at 200 s, which leaves a CPA of 1,940 yd, just under cpa-risk, with
+    # TCPA running down through tcpa-stand-on.  She is taking action (Rule 17 a ii): A keeps her
+    # course and speed -- she does not forget B's turn when the CPA opened for a while and judge
+    # her afresh from the course that turn left her on (lake seeds 11311, 11429, 11456).
+    eng = OODEngine("open")
+    s = ships(["A", "B"], [0, -7000], [0, 7000], [0, 90], [15, 15], ood=[True, False])
+    acted = []
+    for k in range(650):
+        t = float(k)
+        s["heading"][1] = s["ordered_heading"][1] = 90.0 if t < 40 else (130.0 if t < 200 else 108.0)
+        acted += [o for o in eng.decide(t, s, contacts(s)) if o.ship == "A"]
+        for i in range(2):
+            h, v = np.radians(s["heading"][i]), s["speed"][i] * KNOT_IN_YDS
+            s["x"][i] += v * np.sin(h)
+            s["y"][i] += v * np.cos(h)
+    assert acted == [], [(o.rules, o.heading) for o in acted]

@@ -219,11 +219,18 @@
     (case close-quarters then close-quarters)
     (default (if (eq ?role give-way) then give-way else stand-on))))
 
-(deffunction colav-roles "Own ship ?o's active encounters as a list (other role situation ...) for colav-plan."
+(deffunction colav-roles "Own ship ?o's active encounters as a list (other role situation ...) for colav-plan;
+  a hold kept for a give-way vessel whose action has opened the CPA beyond cpa-risk (no risk of
+  collision now) is left out: the plan weighs her as any contact, as before she was remembered."
   (?o)
   (bind ?out (create$))
   (do-for-all-facts ((?e encounter)) (and (eq ?e:own ?o) (eq ?e:state active))
-    (bind ?out (create$ ?out ?e:other (colav-role ?e:situation ?e:role ?e:action) ?e:situation)))
+    (bind ?kept FALSE)
+    (if (eq ?e:action hold) then
+      (do-for-fact ((?k contact)) (and (eq ?k:own ?o) (eq ?k:other ?e:other) (>= ?k:cpa ?*cpa-risk*))
+        (bind ?kept TRUE)))
+    (if (not ?kept) then
+      (bind ?out (create$ ?out ?e:other (colav-role ?e:situation ?e:role ?e:action) ?e:situation))))
   ?out)
 
 (deffunction colav-base "(heading speed rules...) own ship ?o held before her avoidance began: the
@@ -355,11 +362,15 @@
   (modify ?e (state clear)))
 
 (defrule colreg-stand-on-released-clear
-  "Standing on and the give-way vessel has opened CPA beyond cpa-risk, or the two no longer close
-   (TCPA < 0: past the CPA): nothing to hold any more."
+  "Standing on, and the two no longer close (TCPA < 0: past the CPA), or the CPA has opened beyond
+   cpa-risk while the other holds the course and speed she had when it began (not-acting: own
+   ship's or her own drift opened it): nothing to hold any more.  A give-way vessel whose action
+   opened it is kept: should her CPA dip under cpa-risk again, she is judged (Rule 17 a ii) against
+   the course she had before she acted, not against the course her action left her on."
   (declare (salience (+ ?*assess* 10)))
-  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active))
-  (contact (own ?o) (other ?c) (cpa ?cpa) (tcpa ?tc&:(or (>= ?cpa ?*cpa-risk*) (< ?tc 0.0))))
+  ?e <- (encounter (own ?o) (other ?c) (action hold) (state active) (other-heading ?xh0) (other-speed ?xs0))
+  (contact (own ?o) (other ?c) (cpa ?cpa) (tcpa ?tc) (other-heading ?xh) (other-speed ?xs))
+  (test (or (< ?tc 0.0) (and (>= ?cpa ?*cpa-risk*) (not-acting ?xh0 ?xs0 ?xh ?xs))))
   =>
   (modify ?e (state clear)))
 
