@@ -174,3 +174,39 @@ def test_rule17_an_early_action_while_she_gives_way_to_a_third_vessel_is_excused
     r17 = {(e["stand_on"], e["give_way"]): s for e in encs for s in e["scores"]["rule17"]}
     assert r17[("S", "G")]["outcome"] == "excused", r17
     assert "giving way to H" in r17[("S", "G")]["detail"]
+
+
+def test_risk_that_returns_before_the_closest_approach_continues_the_encounter():
+    # G gives way to S (60° to starboard at 30 s: CPA ~4,000 yd, no risk), comes back to her course
+    # at 250 s while the two still close: the risk returns (CPA ~1,800 yd) after a lapse of minutes.
+    # One encounter from the first onset (the roles and the give-way ship's first order are those
+    # of then), not a second one read afresh from the geometry her turns made.
+    rows = sail("G", 0, -6000, 0, [(30, 60), (250, 0)]) + sail("S", 6000, 0, 270)
+    ev = [order(30, "G", 60, 0, CROSS_WHY.format(60)), order(250, "G", 0, 60, CROSS_WHY.format(0))]
+    enc, sc = scores(rows, ev, "rule8")
+    assert enc["t_onset"] == 0.0 and (enc["give_way"], enc["stand_on"]) == ("G", "S")
+    assert sc["G"]["outcome"] == "pass" and sc["G"]["t"] == 30.0
+
+
+def test_a_plan_order_belongs_to_every_encounter_its_why_lists():
+    # G meets S head-on; her plan weighs a third vessel H too and names H first ("crossing: H (hold);
+    # meeting: S (head-on) → plan: ...").  The plan's 60° starboard turn is her first alteration in
+    # the meeting (Rule 14 pass), not a later transit turn to port (imazu-13).
+    rows = sail("G", 0, -6000, 0, [(60, 60), (400, 320)]) + sail("S", 0, 6000, 180)
+    plan = order(60, "G", 60, 0, "crossing: H (hold); meeting: S (head-on) → plan: 60° to starboard, steer 060",
+                 ("colreg-crossing-port-stand-on", "colreg-meeting-detect", "colreg-plan"))
+    transit = order(400, "G", 320, 60, "transit: goal bears 320, 9,000 yd → steer 320", ("transit-goal-steer",))
+    enc, sc = scores(rows, [plan, transit], "rule14")
+    assert enc["situation"] == "head-on"
+    assert sc["G"]["outcome"] == "pass" and sc["G"]["t"] == 60.0, sc
+
+
+@pytest.mark.parametrize("x0, outcome", [(-500.0, "excused"), (-1500.0, "fail")])
+def test_rule15_a_give_way_ship_already_on_the_stand_on_ships_course_line_may_cross_it(x0, outcome):
+    # G (a carrier, tactical diameter ~1,400 yd) is 4,000 yd ahead of S and crosses S's course line
+    # from her port side, S on G's starboard quarter.  500 yd off that line at the onset, no turn of
+    # hers keeps her off it (Rule 15: "if the circumstances of the case admit"); 1,500 yd off, one does.
+    rows = sail("G", x0, 0, 100, speed=10.0, cls="CV") + sail("S", 0, -4000, 0)
+    enc, sc = scores(rows, [], "rule15")
+    assert (enc["give_way"], enc["stand_on"]) == ("G", "S")
+    assert sc["G"]["outcome"] == outcome and "ahead of her" in sc["G"]["detail"], sc

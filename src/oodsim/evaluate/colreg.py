@@ -12,7 +12,9 @@ import re
 
 import numpy as np
 
+from ..errors import UserError
 from ..ood.params import DEFAULT_PARAMS
+from ..shipclass import load_class
 from ..units import heading_vector, norm180
 from .tracks import PairGeometry, Tracks, classify, episodes, pair_geometry
 
@@ -29,11 +31,26 @@ _SITUATION = re.compile(r"^\s*(meeting|crossing|overtaking|overtaken|close-quart
 _CLEAR = re.compile(r"^\s*clear of\s+(\S+?)\s*:")
 
 
+_PLANNED = re.compile(r"(?:^|;)\s*(?:meeting|crossing|overtaking|overtaken|close-quarters)\s*:\s*(\S+?)\s+\(")
+
+
 def named_vessel(order: dict) -> str | None:
     """The contact an order's `why` names ("crossing: B bearing ..." or "clear of B: ..."), else None."""
     why = order.get("why") or ""
     m = _SITUATION.match(why) or _CLEAR.match(why)
     return m.group(2 if m.re is _SITUATION else 1) if m else None
+
+
+def named_vessels(order: dict) -> set[str]:
+    """Every contact an order is about: the one its `why` names and, for a plan (colav-plan weighs
+    all of own ship's encounters at once: "crossing: B (hold); meeting: C (head-on) → plan: ..."),
+    every encounter it lists; empty for an order naming nobody."""
+    why = order.get("why") or ""
+    named = named_vessel(order)
+    out = {named} if named is not None else set()
+    if "→ plan:" in why:
+        out.update(_PLANNED.findall(why.split("→ plan:")[0]))
+    return out
 
 
 def course_change(order: dict) -> float:
@@ -102,11 +119,11 @@ def first_alteration(orders, other: str, t0: float, t1: float, course_only: bool
     """First order in [t0, t1] that alters course (or speed) and is not about a third vessel."""
     for o in orders:
         t = float(o["t"])
-        named = named_vessel(o)
-        lead = ATTRIBUTED_LEAD_S if named == other else UNATTRIBUTED_LEAD_S
+        named = named_vessels(o)
+        lead = ATTRIBUTED_LEAD_S if other in named else UNATTRIBUTED_LEAD_S
         if t < t0 - lead or t > t1:
             continue
-        if named is not None and named != other:
+        if named and other not in named:
             continue
         turned = abs(course_change(o)) >= MIN_TURN_DEG
         if turned or (not course_only and abs(speed_change(o)) >= MIN_SPEED_KT):
@@ -118,8 +135,10 @@ def first_avoiding(orders, other: str, t0: float, t1: float):
     """First COLREG avoiding order about `other` in the window."""
     for o in orders:
         t = float(o["t"])
-        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o) and named_vessel(o) in (other, None):
-            return o
+        if t0 - ATTRIBUTED_LEAD_S <= t <= t1 and is_avoiding(o):
+            named = named_vessels(o)
+            if other in named or not named:
+                return o
     return None
 
 
@@ -175,19 +194,37 @@ def crossed_ahead(tr: Tracks, give_way: str, stand_on: str, t0: float, t1: float
     return out
 
 
+def _half_tactical_diameter(tr: Tracks, ship: str) -> float:
+    """Half her class's tactical diameter (yd; 0 for a class without a file): the transfer of a turn."""
+    try:
+        return 0.5 * float(load_class(str(tr.classes[ship])).tactical_diameter_yd)
+    except (UserError, KeyError):
+        return 0.0
+
+
 def score_rule15(give_way, stand_on, tr: Tracks, t0, t1, turn_limit: float = 10.0) -> dict:
-    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship.  A crossing
-    ahead of a stand-on ship that had herself turned `turn_limit` degrees or more since the onset is
-    excused: her new course line, not the give-way ship, put the crossing there."""
+    """Rule 15 (crossing): the give-way ship does not cross ahead of the stand-on ship "if the
+    circumstances of the case admit".  Excused: a crossing ahead of a stand-on ship that had herself
+    turned `turn_limit` degrees or more since the onset (her new course line, not the give-way ship,
+    put the crossing there); and one by a give-way ship that was already ahead of her within half
+    her own tactical diameter of that course line at the onset (the transfer of any turn, to either
+    side, carries her across it: the circumstances did not admit keeping off it)."""
     crossings = crossed_ahead(tr, give_way, stand_on, t0, t1)
     ahead = [(t, a) for t, a in crossings if a > 0]
     if ahead:
         t, a = ahead[0]
         what = f"crossed {stand_on}'s course line {a:,.0f} yd ahead of her at t={t:.0f}s"
         h = tr.heading[stand_on]
-        turned = abs(float(norm180(h[tr.index_at(t)] - h[tr.index_at(t0)])))
+        k0 = tr.index_at(t0)
+        turned = abs(float(norm180(h[tr.index_at(t)] - h[k0])))
         if turned >= turn_limit:
             return _score("excused", give_way, f"{what}, after she had turned {turned:.0f}°", t)
+        e, n = heading_vector(h[k0])
+        dx, dy = tr.x[give_way][k0] - tr.x[stand_on][k0], tr.y[give_way][k0] - tr.y[stand_on][k0]
+        along, off_line = float(dx * e + dy * n), abs(float(dx * n - dy * e))
+        if along > 0.0 and off_line < _half_tactical_diameter(tr, give_way):
+            return _score("excused", give_way, f"{what}; at the onset she was {off_line:,.0f} yd off that line "
+                          f"{along:,.0f} yd ahead of her, inside half her tactical diameter", t)
         return _score("fail", give_way, what, t)
     if crossings:
         t, a = crossings[0]
@@ -238,6 +275,23 @@ def score_rule17(stand_on, give_way, orders, geo: PairGeometry, tr: Tracks, k_on
     return _score("pass", stand_on, what, ta)
 
 
+def _still_closing(g: PairGeometry, eps: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Risk episodes of one pair, an episode joined to the one before when the two ships have not
+    reached a closest approach in between (the range still falling when the risk comes back): an
+    encounter lasts until the ships are past (Rules 8 d, 16, 17: until finally past and clear), so a
+    CPA that drifted above cpa_risk for a while does not end it, nor start a new one with the roles
+    read afresh from a geometry the manoeuvres made."""
+    out: list[tuple[int, int]] = []
+    for s, e in eps:
+        if out:
+            s0 = out[-1][0]
+            if int(np.argmin(g.range_yd[s0:s])) == s - 1 - s0:  # nearest at the new onset: still closing
+                out[-1] = (s0, e)
+                continue
+        out.append((s, e))
+    return out
+
+
 def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometry, int, int, int]]:
     """(pair geometry, onset, risk end, closest-approach index) for every encounter of a pair with an OOD ship."""
     p = {**DEFAULT_PARAMS, **(params or {})}
@@ -251,7 +305,7 @@ def find_encounters(tr: Tracks, ood: set, params=None) -> list[tuple[PairGeometr
             g = pair_geometry(tr, a, b)
             risk = ((g.range_yd < p["act_range"]) & (g.cpa_yd < p["cpa_risk"]) & (g.tcpa_s > 0)
                     & (g.tcpa_s < p["tcpa_act"]))
-            eps = episodes(risk, max_gap=int(round(MERGE_GAP_S / dt)))
+            eps = _still_closing(g, episodes(risk, max_gap=int(round(MERGE_GAP_S / dt))))
             for j, (s, e) in enumerate(eps):
                 limit = min(eps[j + 1][0] if j + 1 < len(eps) else len(tr.t),
                             e + int(round(p["tcpa_act"] / dt)) + 1, len(tr.t))
