@@ -270,11 +270,11 @@ def _imazu_case(oodsim_cmd, tmp_path, case):
 
 def test_imazu_04_does_not_run_beside_a_vessel_that_holds_on(oodsim_cmd, tmp_path):
     # Acting as stand-on for TS1 (Rule 17 a ii), own ship once turned onto TS1's own course and ran
-    # 2,398 yd abeam of her to the end of the run: the resume cost makes her turn far enough to pass
-    # astern of her, and she resumes and reaches her goal
+    # 2,398 yd abeam of her to the end of the run: the resume cost makes her pass clear of her (astern,
+    # or letting her cross ahead), and she resumes and reaches her goal
     row, orders = _imazu_case(oodsim_cmd, tmp_path, 4)
     assert row["arrived"] and row["collisions"] == 0 and row["min_distance_yd"] >= 1000.0, row
-    assert row["first_change_dir"] == "starboard"
+    assert row["first_change_dir"] != "port"  # Rule 17 c
     assert any(o["rules"][-1] in ("colreg-resume-goal", "transit-goal-steer") for o in orders)
 
 
