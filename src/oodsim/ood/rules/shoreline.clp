@@ -56,6 +56,24 @@
   (do-for-all-facts ((?f shore-turn)) (eq ?f:own ?o) (retract ?f))
   (assert (shore-turn (own ?o) (heading ?heading) (stopped-from ?from))))
 
+(deffunction stop-distance "Yards of water ahead a ship of class ?cls needs to take all way off from
+  ?v kt and lie her length ?len clear of the shore: her head reach (head-reach, her class's crash
+  stop) plus her length."
+  (?cls ?v ?len)
+  (+ (head-reach ?cls ?v) ?len))
+
+;; Beyond the seed (Rule 8 e): a stop is the last resort when no turn fits, and it must be ordered
+;; while she can still stop: her head reach, not her advance, says how far off.  And a stop is held
+;; only while it is needed: once stopping is not needed at the speed she was stopped from, she gets
+;; under way again (shore-stop-release) -- docs/incidents.md, 'Shore and zone rules': stopped
+;; inside her head reach and never under way again.
+(deffunction shore-stop-needed "TRUE when a ship of class ?cls at ?v kt, ?len yd long, must take way
+  off for a shore turn to side ?side (+1 starboard, -1 port): the shore ahead ?ahead is inside her
+  stopping distance (stop-distance) and that turn's path does not fit (turn-fits)."
+  (?side ?ahead ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td ?cls ?v ?len)
+  (and (< ?ahead (stop-distance ?cls ?v ?len))
+       (not (turn-fits ?side ?p90 ?p60 ?p30 ?s30 ?s60 ?s90 ?td))))
+
 (deffunction shore-open-turn "Signed open-side turn (deg) for ?o at ?s kt swinging at ?rate deg/s:
   a ship swinging to the side she is ordered to turn to, whose swing fits (swing-fits), turns on to
   that side (open-turn-on) -- whichever rule ordered the turn; else the open-side turn (open-side-turn),
