@@ -306,9 +306,8 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
     px0, py0, psi0, u0, r0, td, tau_u, length, d_g, s_safe = (own[0], own[1], own[2], own[3], own[4],
                                                               own[5], own[6], own[7], own[8], own[9])
     steps = int(horizon / dt)
-    # two horizons: the candidate's and what follows it (a stop's way under way, or the resume, whose
-    # proximity counts out to clear-range, w[15])
-    keep = _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, 2 * steps, dt, max(2.0 * d_safe, w[15]) + 1.0)
+    # two horizons: the candidate's and what follows it (a stop's way under way, or the resume)
+    keep = _in_reach(own, nominal_speed, cx, cy, cvx, cvy, crole, 2 * steps, dt, 2.0 * d_safe + 1.0)
     cx, cy, cvx, cvy, clen, crole = cx[keep], cy[keep], cvx[keep], cvy[keep], clen[keep], crole[keep]
     n = cx.shape[0]
     nk = offsets.shape[0] * factors.shape[0]
