@@ -385,15 +385,15 @@ def test_a_course_that_only_carries_the_encounter_along_pays_for_resuming_into_h
     # Imazu 04 when own ship must act (Rule 17 a ii): B on her port bow, 2,740 yd, heading 045 at
     # her speed and holding on.  Steering 045 keeps B abeam for the whole horizon (no proximity) but
     # turning back onto 000 then meets her: that candidate pays what meeting her costs, and the plan
-    # is another (turning further to pass astern of her, or slowing to let her pass ahead)
+    # turns further, to pass astern of her
     from oodsim.ood.colav_predict import _resume_cost
     b = [(-2529.0, 1049.0, 45.0, 15.0, "stand-on")]
     cost, near, _, _ = costs(planner, own(), b)
     i = OFFSETS_DEG.tolist().index
     assert near[i(45.0), 0] > planner.weights.safe_yd  # beside her, clear, all horizon long
     off, fac = best(cost)
-    assert off >= 0.0 and (off, fac) != (45.0, 1.0)  # not to port for her (Rule 17 c), not beside her
-    assert cost[i(45.0), 0] > cost.min() + 1.0
+    assert off > 45.0 and fac == 1.0
+    assert cost[i(45.0), 0] > cost[i(off), 0] + 1.0
     v = 15.0 * KNOT_IN_YDS * np.sin(np.radians(45.0))
     one = [np.array([a]) for a in (-2216.0, 918.0, v, v, 180.0)]  # where 045 leaves her: beside B (at t = 0)
     w = planner._w

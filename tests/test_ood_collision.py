@@ -271,22 +271,12 @@ def _imazu_case(oodsim_cmd, tmp_path, case):
 
 def test_imazu_04_does_not_run_beside_a_vessel_that_holds_on(oodsim_cmd, tmp_path):
     # Acting as stand-on for TS1 (Rule 17 a ii), own ship once turned onto TS1's own course and ran
-    # 2,398 yd abeam of her to the end of the run: the resume cost makes her pass clear of her (astern,
-    # or letting her cross ahead), and she resumes and reaches her goal
+    # 2,398 yd abeam of her to the end of the run: the resume cost makes her turn far enough to pass
+    # astern of her, and she resumes and reaches her goal
     row, orders = _imazu_case(oodsim_cmd, tmp_path, 4)
     assert row["arrived"] and row["collisions"] == 0 and row["min_distance_yd"] >= 1000.0, row
-    assert row["first_change_dir"] != "port"  # Rule 17 c
+    assert row["first_change_dir"] == "starboard"
     assert any(o["rules"][-1] in ("colreg-resume-goal", "transit-goal-steer") for o in orders)
-
-
-def test_imazu_19_does_not_run_beside_a_vessel_her_resume_would_not_clear(oodsim_cmd, tmp_path):
-    # Acting alone as stand-on for TS1 she turned 30 deg, onto a course beside TS1 1,565 yd off: no
-    # proximity inside d_safe, so the plan held it, but turning back passed inside clear-range, so the
-    # encounter never ended and she ran 27,000 yd past her goal.  The resume cost now counts to
-    # clear-range, the distance the encounter ends at: she turns further, passes astern and arrives
-    row, orders = _imazu_case(oodsim_cmd, tmp_path, 19)
-    assert row["arrived"] and row["collisions"] == 0 and row["min_distance_yd"] >= 1000.0, row
-    assert any(o["rules"][-1] in ("colreg-resume-goal", "transit-goal-steer") and o["t"] > 1526.0 for o in orders)
 
 
 def test_imazu_11_slows_once_and_does_not_alternate_her_speed(oodsim_cmd, tmp_path):

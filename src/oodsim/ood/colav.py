@@ -27,11 +27,9 @@ then, so a stop wins only when the scene will have changed by then (otherwise tw
 each other stay stopped for ever); the budget counts from the first stop order, so planning again
 does not start the wait again.  E: what the manoeuvre leaves her to resume -- from where it has her
 at the horizon, the nominal course and speed held for another horizon (straight lines), the worst
-proximity w(t) ((d_clear / d)^2 - 1) at a contact's closest approach, d_clear the rules' clear-range
-(the passing distance of the resume at which they end the encounter) -- so a course that only
-carries the encounter along (beside a vessel that holds on, turning back into her later, or close
-enough that the encounter cannot end) costs what meeting her then does (Rules 8 d, 16: the action
-leaves her finally past and clear).
+proximity w(t) ((d_safe / d)^2 - 1) at a contact's closest approach -- so a course that only
+carries the encounter along (beside a vessel that holds on, turning back into her later) costs
+what meeting her then does (Rules 8 d, 16: the action leaves her finally past and clear).
 
 Everything is read from own ship's facts and her contacts (what she perceives): never another
 ship's intent.  Distances in yards, angles in degrees (radians only inside the kernel), speeds in knots.
@@ -148,8 +146,7 @@ class Planner:
                             self.weights.weight_time_s, self.weights.colreg, self.weights.ahead,
                             self.weights.chart, self.weights.aground, self.weights.offset,
                             self.weights.port_factor, self.weights.speed, self.weights.change,
-                            float(params["alter"]), self.weights.small_step, self.weights.hold,
-                            float(params["clear_range"])])
+                            float(params["alter"]), self.weights.small_step, self.weights.hold])
         self.grid = distance_grid(chart) if chart is not None else _NO_GRID
         z = np.zeros(1)
         evaluate(np.zeros(10), 0.0, 0.0, z, z, z, z, z, np.zeros(1, dtype=np.int64), OFFSETS_DEG[:1],

@@ -152,8 +152,7 @@ def _resume_cost(x, y, t_end, nominal_course, nominal_speed, cx, cy, cvx, cvy, c
     """What the candidate leaves her to resume: from where it has her at t_end, the nominal course and
     speed taken at once and held (a straight line, every contact on hers) for another horizon; the
     worst proximity on it, w(t) ((d_safe / d)^2 - 1) at each contact's closest approach (d no less
-    than hulls touching), w counted from now; d_safe here is the distance a resume must pass at for
-    the encounter to end (clear-range).  A manoeuvre that only carries the encounter along --
+    than hulls touching), w counted from now.  A manoeuvre that only carries the encounter along --
     a course beside a vessel that holds on, so that turning back meets her -- costs what meeting
     her then does (Rules 8 d, 16: the action must leave her finally past and clear)."""
     hr = math.radians(nominal_course)
@@ -379,7 +378,7 @@ def evaluate(own, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen, crole, 
             after = later  # a stop: getting under way after the wait (L)
         else:
             after = _resume_cost(xe, ye, steps * dt, nominal_course, nominal_speed, cx, cy, cvx, cvy, clen,
-                                 length, horizon, w[15], t_w)
+                                 length, horizon, d_safe, t_w)
         cost[k] = worst + 0.1 * total + g + f_k[k] + ch_k[k] + after
         best[group[k]] = min(best[group[k]], cost[k])
         near[k] = nearest
